@@ -1,0 +1,10 @@
+# Google Benchmark micro-benchmarks; each prints a ratio against a named baseline from the same run.
+find_package(benchmark REQUIRED)
+foreach(part IN ITEMS protocol entropy edge_fw server)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
+    if(part STREQUAL "server" AND NOT EDGEGRASP_BUILD_SERVER)
+      continue()
+    endif()
+    add_subdirectory(${part})
+  endif()
+endforeach()

@@ -1,0 +1,12 @@
+# libFuzzer targets: clang with -fsanitize=fuzzer plus ASan/UBSan (the `fuzz` preset).
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "EDGEGRASP_BUILD_FUZZERS needs clang (use the `fuzz` preset)")
+endif()
+# edgegrasp_add_fuzzer(<name> SOURCES <src...> LIBS <lib...>)
+function(edgegrasp_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} edgegrasp::warnings)
+endfunction()

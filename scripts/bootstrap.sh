@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 (bookworm) package edgegrasp needs. The one place that lists them.
+# Idempotent: it installs only what is missing, so `make` can call it whenever a tool is absent.
+set -euo pipefail
+
+PACKAGES=(
+  # build
+  build-essential cmake ninja-build pkg-config git ccache clang clang-format libclang-rt-14-dev
+  # cross builds for the edge boards, tested under qemu-user
+  g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
+  # test and benchmark frameworks (googletest = sources, built per target)
+  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  # libraries
+  libeigen3-dev libboost-dev libboost-system-dev libssl-dev openssl libspdlog-dev libfmt-dev
+  libcli11-dev libopencv-dev libtorch-dev libxnnpack-dev libpthreadpool-dev
+  # image codecs the learned codec is compared against
+  libturbojpeg0-dev libjpeg62-turbo-dev libwebp-dev libopenjp2-7-dev libavif-dev
+  # training and export (Debian's PyTorch, for /usr/bin/python3)
+  python3 python3-numpy python3-scipy python3-torch python3-torchvision python3-onnx
+  python3-matplotlib python3-skimage python3-sklearn python3-pil python3-opencv opencv-doc
+  libopenblas0-openmp libtcmalloc-minimal4
+  # hardware-in-loop VM (vcan) and metrics checks
+  qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "bootstrap: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "bootstrap: installing ${#missing[@]} packages: ${missing[*]}"
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get -o DPkg::Lock::Timeout=600 update -qq
+$SUDO apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
+echo "bootstrap: done"

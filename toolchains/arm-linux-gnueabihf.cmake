@@ -1,0 +1,9 @@
+# Cross toolchain for 32-bit ARMv7 boards with NEON (hard float). Debian's default armhf ABI has no
+# NEON, so the FPU is named explicitly or arm_neon.h fails with "target specific option mismatch".
+set(CMAKE_SYSTEM_NAME Linux)
+set(CMAKE_SYSTEM_PROCESSOR armv7l)
+set(EDGEGRASP_TRIPLE arm-linux-gnueabihf)
+set(EDGEGRASP_QEMU qemu-arm)
+set(CMAKE_C_FLAGS_INIT "-march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard")
+set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mfpu=neon-vfpv4 -mfloat-abi=hard")
+include(${CMAKE_CURRENT_LIST_DIR}/cross-common.cmake)
