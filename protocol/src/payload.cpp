@@ -1,0 +1,294 @@
+#include "edgegrasp/protocol/payload.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "byte_io.hpp"
+#include "edgegrasp/protocol/limits.hpp"
+
+namespace edgegrasp::protocol {
+namespace {
+
+using detail::Reader;
+using detail::Writer;
+
+FieldCheck bad(std::string detail) { return {ErrorCode::kBadField, std::move(detail)}; }
+
+bool valid_device_id(const std::string& id) {
+  if (id.empty() || id.size() > kMaxDeviceIdLength) return false;
+  return std::all_of(id.begin(), id.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
+}
+
+bool finite(float v) { return std::isfinite(v); }
+
+constexpr std::uint32_t kKnownSchemes =
+    scheme_bit(Scheme::kLatent) | scheme_bit(Scheme::kJpeg) | scheme_bit(Scheme::kRaw);
+
+FieldCheck check(const Hello& m) {
+  if (m.version_min == 0 || m.version_min > m.version_max) return bad("hello.version range");
+  if (!valid_device_id(m.device_id)) return bad("hello.device_id: 1..64 of [A-Za-z0-9._-]");
+  if (m.schemes == 0 || (m.schemes & ~kKnownSchemes) != 0) return bad("hello.schemes");
+  const bool latent = (m.schemes & scheme_bit(Scheme::kLatent)) != 0;
+  if (latent && (m.model_id == 0 || m.latent_channels == 0 || m.downsample == 0)) {
+    return bad("hello: LATENT needs model_id, latent_channels and downsample");
+  }
+  if (!latent && (m.latent_channels != 0 || m.downsample != 0)) {
+    return bad("hello: codec shape without LATENT");
+  }
+  if (m.latent_channels > 1024 || m.downsample > 64) return bad("hello: codec shape too large");
+  return {};
+}
+
+FieldCheck check(const HelloAck& m) {
+  if (!is_known(static_cast<std::uint16_t>(m.status))) return bad("hello_ack.status");
+  const bool accepted = m.status == ErrorCode::kOk;
+  if (accepted && m.version == 0) return bad("hello_ack.version");
+  if (accepted && m.max_payload == 0) return bad("hello_ack.max_payload");
+  if (m.max_payload > kMaxPayloadCeiling) return bad("hello_ack.max_payload above 16 MiB");
+  if (m.reason.size() > kMaxReasonLength) return bad("hello_ack.reason longer than 256");
+  return {};
+}
+
+FieldCheck check(const Frame& m) {
+  const auto dims_ok = [](std::uint16_t v) { return v >= 1 && v <= kMaxTensorDim; };
+  if (!dims_ok(m.channels) || !dims_ok(m.height) || !dims_ok(m.width)) return bad("frame.shape");
+  if (!dims_ok(m.image_height) || !dims_ok(m.image_width)) return bad("frame.image size");
+  if (!finite(m.scale) || !(m.scale > 0.0f)) return bad("frame.scale must be finite and > 0");
+  switch (m.scheme) {
+    case Scheme::kLatent:
+      if (m.zero_point != 0) return bad("frame.zero_point must be 0 for LATENT");
+      if (m.data.size() % 2 != 0 || m.data.size() < 4) return bad("frame: rANS stream length");
+      return {};
+    case Scheme::kRaw: {
+      if (m.channels != 3 || m.height != m.image_height || m.width != m.image_width) {
+        return bad("frame: RAW shape must be 3 x image_height x image_width");
+      }
+      const std::size_t want = std::size_t{3} * m.height * m.width;
+      if (m.data.size() != want) return bad("frame: RAW data size != 3*h*w");
+      return {};
+    }
+    case Scheme::kJpeg:
+      if (m.channels != 3) return bad("frame: JPEG channels must be 3");
+      if (m.data.size() < 4 || m.data[0] != 0xFF || m.data[1] != 0xD8) {
+        return bad("frame: JPEG data lacks the SOI marker");
+      }
+      return {};
+  }
+  return bad("frame.scheme");
+}
+
+FieldCheck check(const Grasp& g) {
+  constexpr float kHalfPi = std::numbers::pi_v<float> / 2.0f;
+  for (float v : {g.cx, g.cy, g.width, g.height, g.angle, g.score, g.object.x0, g.object.y0,
+                  g.object.x1, g.object.y1}) {
+    if (!finite(v)) return bad("grasp: non-finite value");
+  }
+  if (g.width < 0.0f || g.height < 0.0f) return bad("grasp: negative size");
+  if (g.angle < -kHalfPi || g.angle >= kHalfPi) return bad("grasp.angle outside [-pi/2, pi/2)");
+  if (g.score < 0.0f || g.score > 1.0f) return bad("grasp.score outside [0, 1]");
+  if (g.object.x1 < g.object.x0 || g.object.y1 < g.object.y0) return bad("grasp.object box");
+  return {};
+}
+
+FieldCheck check(const Grasps& m) {
+  if (m.grasps.size() > kMaxGrasps) return bad("grasps.count above 1024");
+  for (const auto& g : m.grasps) {
+    if (auto c = check(g); !c) return c;
+  }
+  return {};
+}
+
+FieldCheck check(const Ping&) { return {}; }
+FieldCheck check(const Pong&) { return {}; }
+
+FieldCheck check(const Error& m) {
+  if (!is_known(static_cast<std::uint16_t>(m.code)) || m.code == ErrorCode::kOk) {
+    return bad("error.code");
+  }
+  if (m.text.size() > kMaxErrorTextLength) return bad("error.text longer than 1024");
+  return {};
+}
+
+FieldCheck check(const Bye& m) {
+  if (!is_known(static_cast<std::uint16_t>(m.reason))) return bad("bye.reason");
+  return {};
+}
+
+// ---- writing ----
+void put(Writer& w, const Hello& m) {
+  w.put(m.version_min);
+  w.put(m.version_max);
+  w.str8(m.device_id);
+  w.put(m.model_id);
+  w.put(m.schemes);
+  w.put(m.latent_channels);
+  w.put(m.downsample);
+}
+void put(Writer& w, const HelloAck& m) {
+  w.put(static_cast<std::uint16_t>(m.status));
+  w.put(m.version);
+  w.put(m.max_payload);
+  w.put(m.idle_timeout_ms);
+  w.str16(m.reason);
+}
+void put(Writer& w, const Frame& m) {
+  w.put(m.capture_us);
+  w.put(static_cast<std::uint8_t>(m.scheme));
+  w.put(std::uint8_t{0});
+  w.put(m.channels);
+  w.put(m.height);
+  w.put(m.width);
+  w.put(m.image_height);
+  w.put(m.image_width);
+  w.put(m.scale);
+  w.put(m.zero_point);
+  w.put(static_cast<std::uint32_t>(m.data.size()));
+  w.bytes(m.data);
+}
+void put(Writer& w, const Grasps& m) {
+  w.put(m.frame_seq);
+  w.put(m.queue_us);
+  w.put(m.decode_us);
+  w.put(m.detect_us);
+  w.put(static_cast<std::uint16_t>(m.grasps.size()));
+  w.put(std::uint16_t{0});
+  for (const auto& g : m.grasps) {
+    for (float v : {g.cx, g.cy, g.width, g.height, g.angle, g.score, g.object.x0, g.object.y0,
+                    g.object.x1, g.object.y1}) {
+      w.put(v);
+    }
+    w.put(g.object_id);
+    w.put(std::uint16_t{0});
+  }
+}
+void put(Writer& w, const Ping& m) { w.put(m.sent_us); }
+void put(Writer& w, const Pong& m) {
+  w.put(m.echo_us);
+  w.put(m.server_us);
+}
+void put(Writer& w, const Error& m) {
+  w.put(static_cast<std::uint16_t>(m.code));
+  w.str16(m.text);
+}
+void put(Writer& w, const Bye& m) { w.put(static_cast<std::uint16_t>(m.reason)); }
+
+// ---- reading ----
+// Each returns false when a reserved field is non-zero or the payload is short; the caller turns
+// that into a bad-field result.
+bool get(Reader& r, Hello& m) {
+  m.version_min = r.get<std::uint16_t>();
+  m.version_max = r.get<std::uint16_t>();
+  m.device_id = r.str(r.get<std::uint8_t>());
+  m.model_id = r.get<std::uint64_t>();
+  m.schemes = r.get<std::uint32_t>();
+  m.latent_channels = r.get<std::uint16_t>();
+  m.downsample = r.get<std::uint16_t>();
+  return true;
+}
+bool get(Reader& r, HelloAck& m) {
+  m.status = static_cast<ErrorCode>(r.get<std::uint16_t>());
+  m.version = r.get<std::uint16_t>();
+  m.max_payload = r.get<std::uint32_t>();
+  m.idle_timeout_ms = r.get<std::uint32_t>();
+  m.reason = r.str(r.get<std::uint16_t>());
+  return true;
+}
+bool get(Reader& r, Frame& m) {
+  m.capture_us = r.get<std::uint64_t>();
+  m.scheme = static_cast<Scheme>(r.get<std::uint8_t>());
+  const bool reserved_ok = r.get<std::uint8_t>() == 0;
+  m.channels = r.get<std::uint16_t>();
+  m.height = r.get<std::uint16_t>();
+  m.width = r.get<std::uint16_t>();
+  m.image_height = r.get<std::uint16_t>();
+  m.image_width = r.get<std::uint16_t>();
+  m.scale = r.get<float>();
+  m.zero_point = r.get<std::int32_t>();
+  const auto n = r.get<std::uint32_t>();
+  if (!r.ok() || n != r.remaining()) return false;
+  const auto data = r.rest();
+  m.data.assign(data.begin(), data.end());
+  return reserved_ok;
+}
+bool get(Reader& r, Grasps& m) {
+  m.frame_seq = r.get<std::uint32_t>();
+  m.queue_us = r.get<std::uint32_t>();
+  m.decode_us = r.get<std::uint32_t>();
+  m.detect_us = r.get<std::uint32_t>();
+  const auto count = r.get<std::uint16_t>();
+  bool reserved_ok = r.get<std::uint16_t>() == 0;
+  // 44 bytes per grasp: checked before reserving, so a lying count cannot allocate.
+  if (!r.ok() || count > kMaxGrasps || r.remaining() != std::size_t{count} * 44u) return false;
+  m.grasps.resize(count);
+  for (auto& g : m.grasps) {
+    for (float* v : {&g.cx, &g.cy, &g.width, &g.height, &g.angle, &g.score, &g.object.x0,
+                     &g.object.y0, &g.object.x1, &g.object.y1}) {
+      *v = r.get<float>();
+    }
+    g.object_id = r.get<std::uint16_t>();
+    reserved_ok = reserved_ok && r.get<std::uint16_t>() == 0;
+  }
+  return reserved_ok;
+}
+bool get(Reader& r, Ping& m) {
+  m.sent_us = r.get<std::uint64_t>();
+  return true;
+}
+bool get(Reader& r, Pong& m) {
+  m.echo_us = r.get<std::uint64_t>();
+  m.server_us = r.get<std::uint64_t>();
+  return true;
+}
+bool get(Reader& r, Error& m) {
+  m.code = static_cast<ErrorCode>(r.get<std::uint16_t>());
+  m.text = r.str(r.get<std::uint16_t>());
+  return true;
+}
+bool get(Reader& r, Bye& m) {
+  m.reason = static_cast<ErrorCode>(r.get<std::uint16_t>());
+  return true;
+}
+
+template <typename T>
+FieldCheck read_as(std::span<const std::uint8_t> payload, Message& out) {
+  Reader r(payload);
+  T m{};
+  const bool fields_ok = get(r, m);
+  if (!r.ok()) return bad(std::string(to_string(type_of(Message{T{}}))) + ": payload too short");
+  if (!fields_ok) return bad(std::string(to_string(type_of(Message{T{}}))) + ": reserved or size");
+  if (!r.done()) return bad(std::string(to_string(type_of(Message{T{}}))) + ": trailing bytes");
+  if (auto c = check(m); !c) return c;
+  out = std::move(m);
+  return {};
+}
+
+}  // namespace
+
+FieldCheck validate(const Message& m) {
+  return std::visit([](const auto& v) { return check(v); }, m);
+}
+
+void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
+  Writer w(out);
+  std::visit([&w](const auto& v) { put(w, v); }, m);
+}
+
+FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
+  switch (type) {
+    case MessageType::kHello: return read_as<Hello>(payload, out);
+    case MessageType::kHelloAck: return read_as<HelloAck>(payload, out);
+    case MessageType::kFrame: return read_as<Frame>(payload, out);
+    case MessageType::kGrasps: return read_as<Grasps>(payload, out);
+    case MessageType::kPing: return read_as<Ping>(payload, out);
+    case MessageType::kPong: return read_as<Pong>(payload, out);
+    case MessageType::kError: return read_as<Error>(payload, out);
+    case MessageType::kBye: return read_as<Bye>(payload, out);
+  }
+  return {ErrorCode::kBadType, "unknown message type"};
+}
+
+}  // namespace edgegrasp::protocol
