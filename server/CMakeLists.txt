@@ -1,0 +1,35 @@
+# The decode-and-detect server (host only). One library per sub-folder, linked by the app:
+#   metrics  Prometheus text + /healthz /readyz over Boost.Beast
+#   net      TLS 1.3 mutual-auth acceptor, sessions, latest-frame-wins slots
+#   batch    dynamic batcher
+#   infer    backend interface, LibTorch (TorchScript) and OpenCV DNN (ONNX) backends, pipeline
+#   detect   the detector's C++ post-processing (owned by the detector issue, added when present)
+#   app      edgegrasp-server
+find_package(Boost 1.74 REQUIRED)
+find_package(OpenSSL 3 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
+
+option(EDGEGRASP_SERVER_TORCH "Build the LibTorch (TorchScript) backend when LibTorch is found" ON)
+option(EDGEGRASP_SERVER_CUDA
+       "Compile the CUDA path of the LibTorch backend (needs a CUDA-built LibTorch)" OFF)
+if(EDGEGRASP_SERVER_TORCH)
+  find_package(Torch QUIET)
+  if(NOT Torch_FOUND)
+    message(STATUS "edgegrasp server: LibTorch not found, building the OpenCV DNN backend only")
+    set(EDGEGRASP_SERVER_TORCH OFF)
+  endif()
+endif()
+if(EDGEGRASP_SERVER_CUDA AND NOT (EDGEGRASP_SERVER_TORCH AND TORCH_CUDA_LIBRARIES))
+  message(FATAL_ERROR "EDGEGRASP_SERVER_CUDA needs a CUDA-built LibTorch (Debian's is CPU-only)")
+endif()
+
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/detect/CMakeLists.txt")
+  add_subdirectory(detect)
+endif()
+foreach(sub IN ITEMS metrics net batch infer app)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
+    add_subdirectory(${sub})
+  endif()
+endforeach()

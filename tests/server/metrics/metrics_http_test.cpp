@@ -1,0 +1,107 @@
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "edgegrasp/server/metrics/http_server.hpp"
+#include "edgegrasp/server/metrics/prometheus_text.hpp"
+
+namespace asio = boost::asio;
+namespace http = boost::beast::http;
+namespace em = edgegrasp::server::metrics;
+using tcp = asio::ip::tcp;
+
+namespace {
+
+struct Reply {
+  unsigned status = 0;
+  std::string content_type;
+  std::string body;
+};
+
+Reply get(unsigned short port, const std::string& target) {
+  asio::io_context io;
+  tcp::socket socket(io);
+  socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  http::request<http::empty_body> req(http::verb::get, target, 11);
+  req.set(http::field::host, "127.0.0.1");
+  http::write(socket, req);
+  boost::beast::flat_buffer buffer;
+  http::response<http::string_body> res;
+  http::read(socket, buffer, res);
+  return {res.result_int(), std::string(res[http::field::content_type]), res.body()};
+}
+
+class MetricsHttp : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    metrics_.frame_in("robot-1");
+    metrics_.frame_done("robot-1");
+    metrics_.frame_in("robot \"quoted\"");
+    metrics_.queue_seconds.observe(0.003);
+    metrics_.batch_size.observe(4);
+    metrics_.connections_open = 2;
+    server_ = std::make_unique<em::HttpServer>(
+        io_, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0),
+        em::HttpServer::Handlers{[this] { return em::render_prometheus(metrics_); },
+                                 [this] { return ready_.load(); }});
+    server_->start();
+    thread_ = std::thread([this] { io_.run(); });
+  }
+  void TearDown() override {
+    server_->stop();
+    thread_.join();  // run() returns once the acceptor is closed and exchanges are done
+  }
+  asio::io_context io_;
+  em::ServerMetrics metrics_;
+  std::atomic<bool> ready_{false};
+  std::unique_ptr<em::HttpServer> server_;
+  std::thread thread_;
+};
+
+}  // namespace
+
+TEST_F(MetricsHttp, Healthz_AlwaysOk) {
+  EXPECT_EQ(get(server_->port(), "/healthz").status, 200U);
+}
+
+TEST_F(MetricsHttp, Readyz_FollowsReadinessCallback) {
+  EXPECT_EQ(get(server_->port(), "/readyz").status, 503U);
+  ready_ = true;
+  EXPECT_EQ(get(server_->port(), "/readyz").status, 200U);
+}
+
+TEST_F(MetricsHttp, UnknownPath_Is404) {
+  EXPECT_EQ(get(server_->port(), "/nope").status, 404U);
+}
+
+// Given real metrics served over HTTP, when promtool checks the body, then it reports no problem.
+TEST_F(MetricsHttp, Metrics_PassesPromtoolCheck) {
+  const auto reply = get(server_->port(), "/metrics");
+  ASSERT_EQ(reply.status, 200U);
+  EXPECT_EQ(reply.content_type, "text/plain; version=0.0.4; charset=utf-8");
+  EXPECT_NE(reply.body.find("edgegrasp_connections_open 2\n"), std::string::npos);
+  EXPECT_NE(reply.body.find("device=\"robot \\\"quoted\\\"\""), std::string::npos);
+
+  const std::string promtool = EDGEGRASP_PROMTOOL;
+  if (promtool.empty()) GTEST_SKIP() << "promtool not installed (Debian package prometheus)";
+  const std::string path = ::testing::TempDir() + "edgegrasp_metrics.txt";
+  std::ofstream(path) << reply.body;
+  const std::string cmd = promtool + " check metrics < " + path + " 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string output;
+  char chunk[256];
+  while (std::fgets(chunk, sizeof chunk, pipe) != nullptr) output += chunk;
+  const int status = ::pclose(pipe);
+  EXPECT_EQ(status, 0) << output;
+  EXPECT_EQ(output, "") << "promtool lint findings:\n" << output;
+}
