@@ -15,7 +15,7 @@ target_link_libraries(edgegrasp_scenes PRIVATE edgegrasp::warnings)
 # The dataset writer is a host tool: it needs OpenCV for PNG files, so it exists only where
 # OpenCV is found (never in the cross builds).
 if(NOT CMAKE_CROSSCOMPILING)
-  find_package(OpenCV QUIET COMPONENTS core imgcodecs)
+  find_package(OpenCV QUIET COMPONENTS core imgproc imgcodecs)
   if(OpenCV_FOUND)
     add_executable(edgegrasp-scenes tools/edgegrasp_scenes.cpp tools/cornell_writer.cpp)
     target_include_directories(edgegrasp-scenes SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -91,13 +91,17 @@ SceneObject make_object(ShapeKind kind, Vec2 centre, double max_opening, Rng& rn
       break;
     }
     case ShapeKind::kPolygon: {
-      const int n = rng.uniform_int(5, 9);
+      // Nearly point-symmetric vertex sets give the roughly parallel opposite faces that make a
+      // convex object graspable; the jitter keeps faces irregular (some fall outside the cone).
+      const int half = rng.uniform_int(3, 5);
       const double radius = rng.uniform(12.0, 0.5 * fit);
       std::vector<Vec2> points;
-      for (int i = 0; i < n; ++i) {
-        const double t = angle + 2.0 * std::numbers::pi * (i + rng.uniform(-0.3, 0.3)) / n;
-        const double r = radius * rng.uniform(0.7, 1.0);
-        points.push_back({centre.x + r * std::cos(t), centre.y + r * std::sin(t)});
+      for (int i = 0; i < half; ++i) {
+        const double t = angle + std::numbers::pi * (i + rng.uniform(-0.3, 0.3)) / half;
+        const double r = radius * rng.uniform(0.6, 1.0);
+        const Vec2 q{r * std::cos(t), r * std::sin(t)};
+        points.push_back(centre + q);
+        points.push_back(centre - q + Vec2{rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0)});
       }
       ConvexPolygon hull = convex_hull(std::move(points));
       make_positive_orientation(hull);
