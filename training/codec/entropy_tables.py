@@ -1,0 +1,72 @@
+"""Build section 3's per-channel frequency tables from measured latents (deterministic, integer)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .model_file import EntropyTable
+
+TOTAL = 1 << 16
+
+
+def freqs_from_counts(counts: list[int] | np.ndarray) -> np.ndarray:
+    """Integer counts (≥ 0, any scale) → uint16 frequencies, each ≥ 1, summing to exactly 65536.
+
+    Each symbol gets 1 plus its floor share of the remaining 65536 − n; the leftover (< n) goes one
+    each to the largest fractional parts, ties to the lower index. Pure integer arithmetic, so
+    every platform builds the same table.
+    """
+    counts = [int(c) for c in counts]
+    n = len(counts)
+    if not 1 <= n <= TOTAL or min(counts) < 0:
+        raise ValueError("need 1..65536 non-negative counts")
+    total = sum(counts)
+    spare = TOTAL - n
+    if total == 0:
+        counts = [1] * n
+        total = n
+    freqs = [1 + c * spare // total for c in counts]
+    leftover = TOTAL - sum(freqs)
+    order = sorted(range(n), key=lambda i: (-((counts[i] * spare) % total), i))
+    for i in order[:leftover]:
+        freqs[i] += 1
+    assert sum(freqs) == TOTAL and min(freqs) >= 1 and max(freqs) <= 0xFFFF
+    return np.asarray(freqs, dtype=np.uint16)
+
+
+def table_from_values(values: np.ndarray, max_symbols: int = 64, tail: float = 1e-5,
+                      escape_weight: float = 1e-5) -> EntropyTable:
+    """A table for one channel from its observed int8 values.
+
+    The in-range interval is the smallest one that holds all but a `tail` fraction of the values
+    (at most `max_symbols` wide, always holding the mode); values outside it are escapes. Each
+    in-range value gets a pseudo-count so unseen values stay codable cheaply.
+    """
+    v = np.asarray(values, dtype=np.int64).reshape(-1)
+    if v.size == 0:
+        return EntropyTable(0, freqs_from_counts([1, 0]))
+    hist = np.bincount(v + 128, minlength=256)
+    cdf = np.cumsum(hist)
+    n_total = int(cdf[-1])
+    drop = int(tail * n_total)
+    lo = int(np.searchsorted(cdf, drop // 2 + 1))  # first bin whose cdf exceeds drop/2
+    hi = int(np.searchsorted(cdf, n_total - drop // 2))
+    mode = int(np.argmax(hist))
+    while hi - lo + 1 > max_symbols:  # shrink from the lighter side, never past the mode
+        if (hist[lo] <= hist[hi] and lo < mode) or hi == mode:
+            lo += 1
+        else:
+            hi -= 1
+    scale = 1 << 20  # counts × 2^20 keep the pseudo-counts integral
+    in_range = hist[lo:hi + 1].astype(np.int64) * scale + max(1, int(scale * 1e-3))
+    escapes = int(hist[:lo].sum() + hist[hi + 1:].sum()) * scale
+    escapes += max(1, int(escape_weight * n_total * scale))
+    counts = np.concatenate([in_range, [escapes]])
+    return EntropyTable(lo - 128, freqs_from_counts(counts))
+
+
+def tables_from_latents(latents: list[np.ndarray], **kw) -> list[EntropyTable]:
+    """Latents [h, w, C] (any sizes) → one table per channel."""
+    c = latents[0].shape[-1]
+    flat = np.concatenate([lt.reshape(-1, c) for lt in latents], axis=0)
+    return [table_from_values(flat[:, ch], **kw) for ch in range(c)]
