@@ -13,7 +13,9 @@ void Parser::set_max_payload(std::uint32_t max_payload) {
 
 ParseEvent Parser::fail(ErrorCode code, std::string detail) {
   state_ = State::kFailed;
+  header_fill_ = 0;
   payload_.clear();
+  payload_.shrink_to_fit();
   return {ParseEvent::Kind::kError, code, std::move(detail)};
 }
 
