@@ -18,8 +18,8 @@ def freqs_from_counts(counts: list[int] | np.ndarray) -> np.ndarray:
     """
     counts = [int(c) for c in counts]
     n = len(counts)
-    if not 1 <= n <= TOTAL or min(counts) < 0:
-        raise ValueError("need 1..65536 non-negative counts")
+    if not 2 <= n <= TOTAL or min(counts) < 0:  # ≥ 2: one value plus the escape; f ≤ 65535
+        raise ValueError("need 2..65536 non-negative counts")
     total = sum(counts)
     spare = TOTAL - n
     if total == 0:
