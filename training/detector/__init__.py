@@ -1,0 +1,1 @@
+"""Two-stage grasp detector (Chu et al. 2018 style): data, model, training, export."""
