@@ -5,7 +5,7 @@ set -euo pipefail
 
 PACKAGES=(
   # build
-  build-essential cmake ninja-build pkg-config git ccache clang clang-format libclang-rt-14-dev
+  build-essential cmake ninja-build pkg-config git ccache clang clang-format libclang-rt-14-dev xxd
   # cross builds for the edge boards, tested under qemu-user
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
   # test and benchmark frameworks (googletest = sources, built per target)
@@ -16,7 +16,7 @@ PACKAGES=(
   # image codecs the learned codec is compared against
   libturbojpeg0-dev libjpeg62-turbo-dev libwebp-dev libopenjp2-7-dev libavif-dev
   # training and export (Debian's PyTorch, for /usr/bin/python3)
-  python3 python3-numpy python3-scipy python3-torch python3-torchvision python3-onnx
+  python3 python3-pytest python3-numpy python3-scipy python3-torch python3-torchvision python3-onnx
   python3-matplotlib python3-skimage python3-sklearn python3-pil python3-opencv opencv-doc
   libopenblas0-openmp libtcmalloc-minimal4
   # hardware-in-loop VM (vcan) and metrics checks

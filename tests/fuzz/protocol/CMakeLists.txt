@@ -1,0 +1,1 @@
+edgegrasp_add_fuzzer(fuzz_protocol_parser SOURCES fuzz_protocol_parser.cpp LIBS edgegrasp::protocol)
