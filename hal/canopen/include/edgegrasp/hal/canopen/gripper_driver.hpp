@@ -1,0 +1,123 @@
+#pragma once
+// hal::Gripper on a CANopen CiA 402 drive in profile position mode.
+//
+// Everything runs in poll(now), called by the control loop at least every heartbeat_period / 2:
+// it drains the bus (frames are only copied there), advances SDO transfers, the bring-up and the
+// CiA 402 state machine, and checks heartbeat, watchdog and set-point timeouts.
+//
+// Bring-up (start()): NMT pre-operational; SDO read 0x1000 (must be CiA 402); 0x1017 heartbeat;
+// RPDO1 = controlword 0x6040 + target 0x607A; TPDO1 = statusword 0x6041 + actual 0x6064 (event
+// driven, event timer); 0x6060 = 1 and 0x6061 checked; 0x6081 velocity; read 0x6064; NMT start;
+// then shutdown / switch on / enable operation over RPDO1 as the statusword advances.
+//
+// Safety: commands are clamped to the configured limits; a command whose observation is older
+// than max_command_age is refused; fault, EMCY or heartbeat loss send a quick stop at once; a
+// motion that outlives its watchdog is quick-stopped; reset_fault() clears drive faults with a
+// fault reset (0x0080) and re-enables, and redoes the whole bring-up after communication loss.
+#include <cstdint>
+#include <vector>
+
+#include "edgegrasp/hal/can_bus.hpp"
+#include "edgegrasp/hal/canopen/cia402.hpp"
+#include "edgegrasp/hal/canopen/error.hpp"
+#include "edgegrasp/hal/canopen/gripper_config.hpp"
+#include "edgegrasp/hal/canopen/heartbeat_consumer.hpp"
+#include "edgegrasp/hal/canopen/pdo_mapping.hpp"
+#include "edgegrasp/hal/canopen/sdo_client.hpp"
+#include "edgegrasp/hal/canopen/transmitter.hpp"
+#include "edgegrasp/hal/gripper.hpp"
+
+namespace edgegrasp::hal::canopen {
+
+class GripperDriver final : public Gripper {
+ public:
+  /// `config` must validate(); otherwise start() reports kInvalidConfig.
+  GripperDriver(CanBus& bus, const Clock& clock, GripperConfig config);
+
+  /// Begins bring-up (also after a fault). Progress and result through poll() and state().
+  Error start();
+  /// The control loop step. Returns the error raised during this call, kNone otherwise.
+  Error poll(TimePoint now);
+
+  GripperResult open(double width_m, TimePoint observed_at) override;
+  GripperResult close(double force_n, TimePoint observed_at) override;
+  GripperResult stop() override;
+  GripperResult reset_fault() override;
+  GripperState state() const override;
+
+  /// The error behind the current fault or the last refused command.
+  Error last_error() const { return last_error_; }
+  uint32_t last_abort_code() const { return sdo_.abort_code(); }
+  cia402::State drive_state() const { return cia402::decode_state(statusword_); }
+  uint16_t statusword() const { return statusword_; }
+  int32_t actual_position() const { return actual_position_; }
+  const GripperConfig& config() const { return config_; }
+  /// Number of commands whose width or force was clamped to the limits.
+  uint64_t clamped_commands() const { return clamped_; }
+
+ private:
+  enum class Phase : uint8_t {
+    kOffline,
+    kConfiguring,  // running the SDO script
+    kEnabling,     // walking the CiA 402 state machine to Operation enabled
+    kIdle,
+    kSettingForce,  // SDO write of 0x6072 before a close
+    kAwaitAck,      // new set-point sent, waiting for statusword bit 12
+    kAwaitReached,  // bit 4 cleared, waiting for target reached
+    kHolding,
+    kFaultReading,  // reading 0x603F after a drive fault
+    kFault,
+  };
+
+  struct ScriptStep {
+    enum class Kind : uint8_t { kWrite, kReadDeviceType, kReadMode, kReadPosition };
+    Kind kind = Kind::kWrite;
+    SdoWrite sdo;
+  };
+
+  GripperResult command_move(int32_t target, TimePoint observed_at, bool closing, uint16_t force);
+  void begin_move(TimePoint now);
+  void send_rpdo(uint16_t controlword, int32_t target);
+  void raise(Error error, GripperFault fault, uint16_t code, TimePoint now, bool quick_stop);
+  void handle_frame(const CanFrame& frame, TimePoint now);
+  void handle_tpdo(uint16_t sw, int32_t position, TimePoint now);
+  void step_script(TimePoint now);
+  void step_enabling(TimePoint now);
+  void check_timers(TimePoint now);
+  GripperResult refuse(Error error, GripperResult result);
+
+  Transmitter tx_;
+  const Clock& clock_;
+  GripperConfig config_;
+  SdoClient sdo_;
+  HeartbeatConsumer heartbeat_;
+  PdoConfig rpdo_;
+  PdoConfig tpdo_;
+
+  Phase phase_ = Phase::kOffline;
+  std::vector<ScriptStep> script_;
+  std::size_t script_pos_ = 0;
+  Error error_this_poll_ = Error::kNone;
+  Error last_error_ = Error::kNone;
+  GripperFault fault_ = GripperFault::kNone;
+  uint16_t fault_code_ = 0;
+  bool have_status_ = false;
+  uint16_t statusword_ = 0;
+  int32_t actual_position_ = 0;
+  uint16_t last_controlword_ = 0;
+  int32_t last_target_ = 0;
+  uint16_t enable_sent_for_ = 0xFFFF;  // statusword state bits the last enabling step answered
+  TimePoint phase_deadline_{};
+  TimePoint motion_deadline_{};
+  bool stopping_ = false;  // a requested stop(): re-enable after the quick stop
+  bool fault_reset_pending_ = false;
+  bool need_full_bringup_ = true;  // communication or configuration was lost
+  bool rpdo_ready_ = false;        // RPDO1 is configured and the node operational
+  // The move waiting in kSettingForce / being executed.
+  int32_t move_target_ = 0;
+  bool move_closing_ = false;
+  uint16_t move_force_ = 0;
+  uint64_t clamped_ = 0;
+};
+
+}  // namespace edgegrasp::hal::canopen
