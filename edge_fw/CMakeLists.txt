@@ -1,0 +1,35 @@
+# edge_fw: the fixed-point int8 encoder firmware.
+#   edgegrasp::edge_fw_kernels  reference kernels + this target's optimized family
+#   edgegrasp::edge_fw          model loader, graph runner, latent codec
+# No OpenCV, no framework: the standard library (and edgegrasp::entropy) only.
+
+add_library(edgegrasp_edge_fw_kernels
+  kernels/params_validation.cpp
+  kernels/reference/conv2d.cpp
+  kernels/reference/add.cpp)
+add_library(edgegrasp::edge_fw_kernels ALIAS edgegrasp_edge_fw_kernels)
+target_include_directories(edgegrasp_edge_fw_kernels PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(edgegrasp_edge_fw_kernels PUBLIC cxx_std_20)
+target_link_libraries(edgegrasp_edge_fw_kernels PRIVATE edgegrasp::warnings)
+
+# The optimized family follows the target architecture (kernel_config.hpp checks the same from
+# the compiler's macros). Only the microkernel TUs get ISA flags; everything else stays baseline
+# so one binary runs on every CPU of the family and dispatches at run time.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  target_sources(edgegrasp_edge_fw_kernels PRIVATE
+    kernels/x86/conv2d.cpp kernels/x86/conv2d_avx2.cpp kernels/x86/conv2d_avx512vnni.cpp)
+  set_source_files_properties(kernels/x86/conv2d_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(kernels/x86/conv2d_avx512vnni.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni")
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  target_sources(edgegrasp_edge_fw_kernels PRIVATE
+    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/conv2d_dotprod.cpp)
+  set_source_files_properties(kernels/neon/conv2d_dotprod.cpp PROPERTIES
+    COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
+elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
+  target_sources(edgegrasp_edge_fw_kernels PRIVATE
+    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp)
+else()
+  message(FATAL_ERROR "edge_fw: no optimized kernel family for ${CMAKE_SYSTEM_PROCESSOR}")
+endif()

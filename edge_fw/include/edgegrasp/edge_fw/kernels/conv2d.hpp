@@ -1,0 +1,38 @@
+#pragma once
+// The optimized CONV2D: same results as reference::conv2d, bit for bit, on every Isa.
+// Weights are packed once (at model load) into an Isa-specific layout that also holds the
+// zero-point-corrected bias and the requantization parameters; per frame only scratch is used.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "edgegrasp/edge_fw/kernels/conv2d_params.hpp"
+#include "edgegrasp/edge_fw/kernels/kernel_config.hpp"
+
+namespace edgegrasp::edge_fw::kernels {
+
+// Buffers handed to the kernels must be aligned to this (packed weights and scratch).
+inline constexpr std::size_t kKernelAlignment = 64;
+
+// Every Isa of this target's family that the running CPU supports, best first.
+std::vector<Isa> supported_isas();
+// The best supported Isa (what the model runner uses).
+Isa best_isa();
+std::string_view isa_name(Isa isa) noexcept;
+
+// Bytes of packed weights for p on isa. Precondition: conv2d_is_valid(p, w).
+std::size_t conv2d_packed_bytes(const Conv2dParams& p, Isa isa) noexcept;
+// Fills `packed` (conv2d_packed_bytes long, kKernelAlignment-aligned).
+void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
+                 std::span<std::byte> packed) noexcept;
+// Bytes of per-call scratch (the zero-point-padded input in the Isa's element type).
+std::size_t conv2d_scratch_bytes(const Conv2dParams& p, Isa isa) noexcept;
+// Runs the convolution. `packed` from conv2d_pack with the same p and isa; scratch aligned.
+void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+            std::span<const std::int8_t> in, std::span<std::int8_t> out,
+            std::span<std::byte> scratch) noexcept;
+
+}  // namespace edgegrasp::edge_fw::kernels

@@ -1,0 +1,117 @@
+// x86-64 CONV2D: packing, input padding and the tile loop, compiled for the baseline ISA; the
+// microkernels live in conv2d_avx2.cpp and conv2d_avx512vnni.cpp and are called only after CPUID
+// says the CPU has their instructions.
+#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+
+#include "../packed_conv2d.hpp"
+#include "conv2d_isa.hpp"
+
+namespace edgegrasp::edge_fw::kernels {
+namespace {
+
+using detail::PackedLayout;
+using detail::sz;
+
+// The input enters as x + 128: uint8 for vpdpbusd's unsigned operand, int16 for vpmaddwd.
+constexpr std::int32_t kInputOffset = 128;
+
+bool has_avx2() noexcept {
+  return __builtin_cpu_supports("avx2") != 0;
+}
+bool has_vnni() noexcept {
+  return __builtin_cpu_supports("avx512f") != 0 && __builtin_cpu_supports("avx512bw") != 0 &&
+         __builtin_cpu_supports("avx512vl") != 0 && __builtin_cpu_supports("avx512vnni") != 0;
+}
+
+std::size_t weight_elem_bytes(Isa isa) noexcept {
+  return isa == Isa::kX86Avx2 ? 2 : 1;
+}
+
+}  // namespace
+
+std::vector<Isa> supported_isas() {
+  std::vector<Isa> isas;
+  if (has_vnni()) isas.push_back(Isa::kX86Avx512Vnni);
+  if (has_avx2()) isas.push_back(Isa::kX86Avx2);
+  return isas;
+}
+
+Isa best_isa() {
+  return has_vnni() ? Isa::kX86Avx512Vnni : Isa::kX86Avx2;
+}
+
+std::string_view isa_name(Isa isa) noexcept {
+  switch (isa) {
+    case Isa::kX86Avx2:
+      return "x86-avx2";
+    case Isa::kX86Avx512Vnni:
+      return "x86-avx512vnni";
+    case Isa::kNeon:
+      return "neon";
+    case Isa::kNeonDotprod:
+      return "neon-dotprod";
+  }
+  return "unknown";
+}
+
+std::size_t conv2d_packed_bytes(const Conv2dParams& p, Isa isa) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  return l.quant_bytes + l.weight_bytes;
+}
+
+void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
+                 std::span<std::byte> packed) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  detail::write_quant(p, l, w, kInputOffset, packed.data());
+  std::byte* dst = packed.data() + l.quant_bytes;
+  const std::int32_t blocks = l.oc_pad / detail::kOcBlock;
+  if (isa == Isa::kX86Avx512Vnni) {
+    // [block][k / 4][16 channels][4]
+    auto* out = detail::as<std::int8_t>(dst);
+    for (std::int32_t b = 0; b < blocks; ++b) {
+      for (std::int32_t g = 0; g < l.k_total / 4; ++g) {
+        for (std::int32_t j = 0; j < 16; ++j) {
+          for (std::int32_t t = 0; t < 4; ++t) {
+            *out++ = static_cast<std::int8_t>(detail::weight_at(p, l, w, b * 16 + j, 4 * g + t));
+          }
+        }
+      }
+    }
+    return;
+  }
+  // AVX2: [block][k / 2][16 channels][2] as int16.
+  auto* out = detail::as<std::int16_t>(dst);
+  for (std::int32_t b = 0; b < blocks; ++b) {
+    for (std::int32_t g = 0; g < l.k_total / 2; ++g) {
+      for (std::int32_t j = 0; j < 16; ++j) {
+        for (std::int32_t t = 0; t < 2; ++t) {
+          *out++ = static_cast<std::int16_t>(detail::weight_at(p, l, w, b * 16 + j, 2 * g + t));
+        }
+      }
+    }
+  }
+}
+
+std::size_t conv2d_scratch_bytes(const Conv2dParams& p, Isa isa) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  return sz(l.padded_h) * sz(l.padded_w) * sz(l.ic_pad) * weight_elem_bytes(isa);
+}
+
+void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+            std::span<const std::int8_t> in, std::span<std::int8_t> out,
+            std::span<std::byte> scratch) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  if (isa == Isa::kX86Avx512Vnni) {
+    auto* padded = detail::as<std::uint8_t>(scratch.data());
+    detail::pad_input(p, l, in, kInputOffset, padded);
+    detail::run_tiles(p, l, packed.data(), static_cast<const std::uint8_t*>(padded), out.data(),
+                      x86::kVnniMr, x86::kVnniNb, 1, x86::ukernel_avx512vnni);
+    return;
+  }
+  auto* padded = detail::as<std::int16_t>(scratch.data());
+  detail::pad_input(p, l, in, kInputOffset, padded);
+  detail::run_tiles(p, l, packed.data(), static_cast<const std::int16_t*>(padded), out.data(),
+                    x86::kAvx2Mr, x86::kAvx2Nb, 2, x86::ukernel_avx2);
+}
+
+}  // namespace edgegrasp::edge_fw::kernels

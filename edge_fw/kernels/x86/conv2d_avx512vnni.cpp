@@ -1,0 +1,124 @@
+// AVX-512 VNNI CONV2D microkernel. Compiled with -mavx512f -mavx512bw -mavx512vl -mavx512vnni;
+// reached only when CPUID reports all four.
+#include <immintrin.h>
+
+#include <cstring>
+
+#include "conv2d_isa.hpp"
+
+namespace edgegrasp::edge_fw::kernels::x86 {
+namespace {
+
+// requantize() of section 1 on 16 lanes; same formulation as the AVX2 path.
+__m512i requantize16(__m512i acc, const detail::QuantArrays& q, std::size_t off, __m512i zp,
+                     __m512i lo, __m512i hi) noexcept {
+  const __mmask16 neg = _mm512_cmplt_epi32_mask(acc, _mm512_setzero_si512());
+  const __m512i m = _mm512_mask_blend_epi32(neg, _mm512_loadu_si512(q.mult + off),
+                                            _mm512_loadu_si512(q.neg_mult + off));
+  const __m512i e = _mm512_mask_blend_epi32(neg, _mm512_loadu_si512(q.exponent + off),
+                                            _mm512_loadu_si512(q.neg_exponent + off));
+  const __m512i nudge = _mm512_set1_epi64(std::int64_t{1} << 30);
+  const __m512i even = _mm512_srli_epi64(_mm512_add_epi64(_mm512_mul_epi32(acc, m), nudge), 31);
+  const __m512i odd = _mm512_slli_epi64(
+      _mm512_add_epi64(_mm512_mul_epi32(_mm512_srli_epi64(acc, 32), _mm512_srli_epi64(m, 32)),
+                       nudge),
+      1);
+  const __m512i x = _mm512_mask_blend_epi32(0xAAAA, even, odd);
+  const __m512i one = _mm512_set1_epi32(1);
+  const __m512i mask = _mm512_sub_epi32(_mm512_sllv_epi32(one, e), one);
+  const __m512i rem = _mm512_and_si512(x, mask);
+  const __m512i thr = _mm512_add_epi32(_mm512_srli_epi32(mask, 1), _mm512_srli_epi32(x, 31));
+  __m512i v = _mm512_srav_epi32(x, e);
+  v = _mm512_mask_add_epi32(v, _mm512_cmpgt_epi32_mask(rem, thr), v, one);
+  v = _mm512_add_epi32(v, zp);
+  return _mm512_min_epi32(_mm512_max_epi32(v, lo), hi);
+}
+
+template <int MR, int NB>
+void tile(const detail::UkernelArgs<std::uint8_t>& a) noexcept {
+  __m512i acc[static_cast<std::size_t>(MR)][static_cast<std::size_t>(NB)];
+  for (int n = 0; n < NB; ++n) {
+    const __m512i b = _mm512_loadu_si512(a.quant.bias + 16 * n);
+    for (int m = 0; m < MR; ++m) acc[m][n] = b;
+  }
+  // Weights: per group of 4 reduction elements, 16 channels × 4 int8 = one zmm per block.
+  const std::int32_t groups = a.row_k / 4;
+  const std::byte* wbase = a.weights;
+  for (std::int32_t ky = 0; ky < a.k_h; ++ky) {
+    const std::uint8_t* row = a.in + ky * a.row_step;
+    const std::byte* wrow =
+        wbase + static_cast<std::size_t>(ky) * static_cast<std::size_t>(groups) * 64;
+    for (std::int32_t g = 0; g < groups; ++g) {
+      __m512i w[static_cast<std::size_t>(NB)];
+      for (int n = 0; n < NB; ++n) {
+        w[n] = _mm512_load_si512(wrow + static_cast<std::size_t>(n) * a.block_weight_bytes +
+                                 static_cast<std::size_t>(g) * 64);
+      }
+      for (int m = 0; m < MR; ++m) {
+        std::int32_t quad = 0;
+        std::memcpy(&quad, row + m * a.pixel_step + 4 * g, sizeof(quad));
+        const __m512i x = _mm512_set1_epi32(quad);
+        for (int n = 0; n < NB; ++n) acc[m][n] = _mm512_dpbusd_epi32(acc[m][n], x, w[n]);
+      }
+    }
+  }
+  const __m512i zp = _mm512_set1_epi32(a.out_zp);
+  const __m512i lo = _mm512_set1_epi32(a.act_min);
+  const __m512i hi = _mm512_set1_epi32(a.act_max);
+  for (int n = 0; n < NB; ++n) {
+    const std::int32_t left = a.oc_valid - 16 * n;
+    const __mmask16 keep =
+        left >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << left) - 1u);
+    for (int m = 0; m < MR; ++m) {
+      const __m512i r =
+          requantize16(acc[m][n], a.quant, static_cast<std::size_t>(16 * n), zp, lo, hi);
+      _mm_mask_storeu_epi8(a.out + m * a.out_pixel_step + 16 * n, keep, _mm512_cvtepi32_epi8(r));
+    }
+  }
+}
+
+template <int MR>
+void tile_blocks(const detail::UkernelArgs<std::uint8_t>& a, std::int32_t blocks) noexcept {
+  switch (blocks) {
+    case 4:
+      tile<MR, 4>(a);
+      break;
+    case 3:
+      tile<MR, 3>(a);
+      break;
+    case 2:
+      tile<MR, 2>(a);
+      break;
+    default:
+      tile<MR, 1>(a);
+      break;
+  }
+}
+
+}  // namespace
+
+void ukernel_avx512vnni(const detail::UkernelArgs<std::uint8_t>& a, std::int32_t pixels,
+                        std::int32_t blocks) noexcept {
+  switch (pixels) {
+    case 6:
+      tile_blocks<6>(a, blocks);
+      break;
+    case 5:
+      tile_blocks<5>(a, blocks);
+      break;
+    case 4:
+      tile_blocks<4>(a, blocks);
+      break;
+    case 3:
+      tile_blocks<3>(a, blocks);
+      break;
+    case 2:
+      tile_blocks<2>(a, blocks);
+      break;
+    default:
+      tile_blocks<1>(a, blocks);
+      break;
+  }
+}
+
+}  // namespace edgegrasp::edge_fw::kernels::x86

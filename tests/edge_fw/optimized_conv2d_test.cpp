@@ -1,0 +1,144 @@
+// Every optimized Isa this CPU supports against the reference: bit-identical on random shapes.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/edge_fw/kernels/reference/conv2d.hpp"
+#include "random_conv.hpp"
+
+namespace edgegrasp::edge_fw::kernels {
+namespace {
+
+struct AlignedBuffer {
+  explicit AlignedBuffer(std::size_t n)
+      : size(n),
+        data(static_cast<std::byte*>(std::aligned_alloc(
+            kKernelAlignment, (n + kKernelAlignment - 1) / kKernelAlignment * kKernelAlignment +
+                                  kKernelAlignment))) {}
+  ~AlignedBuffer() { std::free(data); }
+  AlignedBuffer(const AlignedBuffer&) = delete;
+  AlignedBuffer& operator=(const AlignedBuffer&) = delete;
+  std::span<std::byte> span() { return {data, size}; }
+  std::size_t size;
+  std::byte* data;
+};
+
+void expect_same_as_reference(const test::ConvProblem& c, Isa isa, const char* what) {
+  ASSERT_TRUE(conv2d_is_valid(c.p, c.views()));
+  std::vector<std::int8_t> want(conv2d_out_elements(c.p));
+  reference::conv2d(c.p, c.views(), c.input, want);
+  AlignedBuffer packed(conv2d_packed_bytes(c.p, isa));
+  conv2d_pack(c.p, c.views(), isa, packed.span());
+  AlignedBuffer scratch(conv2d_scratch_bytes(c.p, isa));
+  // Poison the output to catch unwritten elements; one guard byte after it catches overruns.
+  std::vector<std::int8_t> got(want.size() + 1, 0x55);
+  conv2d(c.p, isa, packed.span(), c.input, std::span(got).first(want.size()), scratch.span());
+  ASSERT_EQ(got.back(), 0x55) << "wrote past the output";
+  got.pop_back();
+  const auto& p = c.p;
+  ASSERT_EQ(got, want) << isa_name(isa) << " " << what << ": in " << p.in_h << "x" << p.in_w << "x"
+                       << p.in_ch << " out_ch " << p.out_ch << " k " << p.k_h << "x" << p.k_w
+                       << " s " << p.stride_h << "x" << p.stride_w << " pad " << p.pad_top
+                       << p.pad_bottom << p.pad_left << p.pad_right << " zp " << p.in_zp << "/"
+                       << p.out_zp << " act " << static_cast<int>(p.activation);
+}
+
+TEST(OptimizedConv2d, EverySupportedIsa_IsListed) {
+  const std::vector<Isa> isas = supported_isas();
+  ASSERT_FALSE(isas.empty());
+  EXPECT_EQ(isas.front(), best_isa());
+}
+
+TEST(OptimizedConv2d, RandomShapes_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    test::Rng r(2024);
+    for (int i = 0; i < 150; ++i) expect_same_as_reference(test::random_conv(r), isa, "random");
+  }
+}
+
+TEST(OptimizedConv2d, WideLayers_BitIdenticalToReference) {
+  // Channel counts that fill several 16-channel blocks and the 4-block VNNI tile, with tails.
+  for (const Isa isa : supported_isas()) {
+    test::Rng r(77);
+    for (int i = 0; i < 12; ++i) {
+      test::ConvProblem c = test::random_conv(r, 70, 9);
+      expect_same_as_reference(c, isa, "wide");
+    }
+  }
+}
+
+TEST(OptimizedConv2d, EdgeCases_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    test::Rng r(5);
+    // 1×1 kernels on odd sizes; stride 2 with odd input; 16 and 17 channels; the first layer's
+    // 3 input channels.
+    for (const auto [k, s, ih, iw, ic, oc] :
+         {std::array{1, 1, 7, 5, 1, 1}, std::array{1, 1, 3, 11, 16, 17},
+          std::array{3, 2, 9, 7, 3, 16}, std::array{3, 2, 11, 13, 8, 33},
+          std::array{5, 2, 10, 7, 3, 24}, std::array{2, 2, 5, 5, 4, 64}}) {
+      test::ConvProblem c = test::random_conv(r);
+      c.p.k_h = c.p.k_w = k;
+      c.p.stride_h = c.p.stride_w = s;
+      c.p.pad_top = c.p.pad_left = k / 2;
+      c.p.pad_bottom = c.p.pad_right = (k - 1) / 2;
+      c.p.in_h = ih;
+      c.p.in_w = iw;
+      c.p.in_ch = ic;
+      c.p.out_ch = oc;
+      // Regenerate the data for the new shape, keeping the random quantization.
+      test::Rng d(static_cast<std::uint32_t>(k * 100 + oc));
+      c.weights.resize(static_cast<std::size_t>(oc * k * k * ic));
+      for (auto& w : c.weights) w = static_cast<std::int8_t>(d.range(-127, 127));
+      c.input.resize(static_cast<std::size_t>(ih * iw * ic));
+      for (auto& x : c.input) x = static_cast<std::int8_t>(d.range(-128, 127));
+      const auto n = static_cast<std::size_t>(oc);
+      c.bias.resize(n, 1000);
+      c.mult.resize(n, 1 << 30);
+      c.shift.resize(n, -8);
+      c.neg_mult.resize(n, 0x7FFFFFFF);
+      c.neg_shift.resize(n, -10);
+      for (const std::int32_t zp : {-128, 127}) {
+        c.p.in_zp = zp;
+        c.p.out_zp = -zp - 1;
+        if (c.p.activation == Activation::kRelu) c.p.act_min = c.p.out_zp;
+        expect_same_as_reference(c, isa, "edge");
+      }
+    }
+  }
+}
+
+// Largest accumulators the format allows in magnitude: every tap at |x − zp| = 255, |w| = 127,
+// with signs aligned; the output saturates at the clamp bounds.
+TEST(OptimizedConv2d, SaturatedAccumulators_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    for (const int sign : {1, -1}) {
+      test::Rng r(9);
+      test::ConvProblem c = test::random_conv(r);
+      c.p.k_h = c.p.k_w = 3;
+      c.p.stride_h = c.p.stride_w = 1;
+      c.p.pad_top = c.p.pad_bottom = c.p.pad_left = c.p.pad_right = 0;
+      c.p.in_h = c.p.in_w = 5;
+      c.p.in_ch = 64;
+      c.p.out_ch = 20;
+      c.p.in_zp = sign > 0 ? -128 : 127;
+      c.p.activation = Activation::kLeakyRelu;
+      c.p.act_min = -128;
+      c.p.act_max = 127;
+      c.input.assign(5 * 5 * 64, static_cast<std::int8_t>(sign > 0 ? 127 : -128));
+      c.weights.assign(20 * 9 * 64, 127);
+      for (std::size_t i = 0; i < c.weights.size(); i += 3) c.weights[i] = -127;
+      c.bias.assign(20, 0);
+      c.mult.assign(20, 0x7FFFFFFF);
+      c.shift.assign(20, 0);
+      c.neg_mult.assign(20, 1 << 30);
+      c.neg_shift.assign(20, -31);
+      expect_same_as_reference(c, isa, "saturated");
+    }
+  }
+}
+
+}  // namespace
+}  // namespace edgegrasp::edge_fw::kernels
