@@ -16,8 +16,8 @@ TEST(SceneGeometry, ConvexHull_DropsInteriorPointsAndIsPositive) {
 TEST(SceneGeometry, Contains_InsideOutsideOfRotatedRect) {
   const auto poly = s::to_polygon(s::rotated_rect({10, 10}, 20, 4, std::numbers::pi / 4));
   EXPECT_TRUE(s::contains(poly, {10, 10}));
-  EXPECT_TRUE(s::contains(poly, {15, 15}));   // along the long axis
-  EXPECT_FALSE(s::contains(poly, {15, 5}));   // across it, beyond 2 px
+  EXPECT_TRUE(s::contains(poly, {15, 15}));  // along the long axis
+  EXPECT_FALSE(s::contains(poly, {15, 5}));  // across it, beyond 2 px
 }
 
 TEST(SceneGeometry, SignedDistance_NegativeInsidePositiveOutside) {
@@ -32,8 +32,10 @@ TEST(SceneGeometry, Intersects_SeparatedTouchingAndCrossing) {
   EXPECT_FALSE(s::intersects(a, s::to_polygon(s::rotated_rect({20, 0}, 10, 10, 0.3))));
   EXPECT_TRUE(s::intersects(a, s::to_polygon(s::rotated_rect({9, 0}, 10, 2, 0.0))));
   // A thin diagonal bar crossing the square's corner region without containing a vertex of it.
-  EXPECT_TRUE(s::intersects(a, s::to_polygon(s::rotated_rect({5, 5}, 30, 1, -std::numbers::pi / 4))));
-  EXPECT_FALSE(s::intersects(a, s::to_polygon(s::rotated_rect({9, 9}, 30, 1, -std::numbers::pi / 4))));
+  EXPECT_TRUE(
+      s::intersects(a, s::to_polygon(s::rotated_rect({5, 5}, 30, 1, -std::numbers::pi / 4))));
+  EXPECT_FALSE(
+      s::intersects(a, s::to_polygon(s::rotated_rect({9, 9}, 30, 1, -std::numbers::pi / 4))));
 }
 
 TEST(SceneGeometry, ClipLine_ReportsEntryExitAndNormals) {

@@ -81,7 +81,8 @@ TEST(SceneGenerator, ObjectCount_StaysInRangeAndMaskUsesTheirIds) {
 TEST(SceneGenerator, Grasps_AreInsideTheImageAndOnTheirVisibleObject) {
   int total = 0;
   for (int i = 0; i < kScenes; ++i) {
-    const auto scene = s::generate_scene(clutter_config(), s::derive_seed(3, static_cast<std::uint64_t>(i)));
+    const auto scene =
+        s::generate_scene(clutter_config(), s::derive_seed(3, static_cast<std::uint64_t>(i)));
     for (const auto& g : scene.grasps) {
       ++total;
       for (const auto& c : g.corners()) {
@@ -92,7 +93,8 @@ TEST(SceneGenerator, Grasps_AreInsideTheImageAndOnTheirVisibleObject) {
       }
       EXPECT_TRUE(object_contains(object_of(scene, g), g.centre));
       // No other object lies in the closing region, so the centre pixel shows this object.
-      const auto px = static_cast<std::size_t>(g.centre.y) * 320U + static_cast<std::size_t>(g.centre.x);
+      const auto px =
+          static_cast<std::size_t>(g.centre.y) * 320U + static_cast<std::size_t>(g.centre.x);
       EXPECT_EQ(scene.mask.labels[px], g.object_id);
       EXPECT_GE(g.angle, -std::numbers::pi / 2);
       EXPECT_LT(g.angle, std::numbers::pi / 2);
@@ -126,7 +128,8 @@ TEST(SceneGenerator, Grasps_AreAntipodalAndFitTheGripper) {
 
 TEST(SceneGenerator, Grasps_PlatesAndRectangleHitNoNeighbour) {
   for (int i = 0; i < kScenes; ++i) {
-    const auto scene = s::generate_scene(clutter_config(), s::derive_seed(6, static_cast<std::uint64_t>(i)));
+    const auto scene =
+        s::generate_scene(clutter_config(), s::derive_seed(6, static_cast<std::uint64_t>(i)));
     for (const auto& g : scene.grasps) {
       const auto rect = s::to_polygon(g.corners());
       for (const auto& other : scene.objects) {

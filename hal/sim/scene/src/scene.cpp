@@ -32,7 +32,8 @@ void validate(const SceneConfig& c) {
   }
   for (const RgbImage& t : c.table_textures) {
     if (t.width <= 0 || t.height <= 0 ||
-        t.rgb.size() != 3 * static_cast<std::size_t>(t.width) * static_cast<std::size_t>(t.height)) {
+        t.rgb.size() !=
+            3 * static_cast<std::size_t>(t.width) * static_cast<std::size_t>(t.height)) {
       throw std::invalid_argument("a table texture's pixel buffer does not match its size");
     }
   }
@@ -136,8 +137,10 @@ double surface_shade(const SceneObject& obj, Vec2 p, double inside_depth, const 
       const double radius = 0.5 * (object_bounds(obj).max_x - object_bounds(obj).min_x);
       const double r = std::hypot(p.x - c.x, p.y - c.y) / std::max(radius, 1.0);
       shade = 0.9 + 0.1 * std::cos(r * std::numbers::pi * 0.5);
-      if (inside_depth < 2.5) shade *= 0.7;                                  // rim
-      else if (inside_depth < 4.5) shade *= 1.15;                            // lip highlight
+      if (inside_depth < 2.5)
+        shade *= 0.7;  // rim
+      else if (inside_depth < 4.5)
+        shade *= 1.15;  // lip highlight
       const Vec2 hl = c + (0.35 * radius) * light_dir;
       shade += 0.3 * std::exp(-std::pow(std::hypot(p.x - hl.x, p.y - hl.y) / (0.3 * radius), 2.0));
       break;
@@ -159,8 +162,11 @@ double surface_shade(const SceneObject& obj, Vec2 p, double inside_depth, const 
       shade *= std::sin(along * look.stripe_freq) > 0.3 ? 0.8 : 1.0;
       break;
     }
-    case 2: shade *= 0.85 + 0.3 * fractal_noise(p.x, p.y, 6.0, look.salt); break;
-    default: break;
+    case 2:
+      shade *= 0.85 + 0.3 * fractal_noise(p.x, p.y, 6.0, look.salt);
+      break;
+    default:
+      break;
   }
   return shade;
 }
@@ -172,8 +178,8 @@ void render(const SceneConfig& config, const Lighting& light, std::span<const Sc
   const double off_len = std::hypot(light.shadow_offset.x, light.shadow_offset.y);
   const Vec2 light_dir{-light.shadow_offset.x / off_len, -light.shadow_offset.y / off_len};
   for (const SceneObject& obj : objects) {
-    const Look look{rng.uniform_int(0, 2), rng.uniform(0.3, 0.9), rng.uniform(0.0, std::numbers::pi),
-                    rng.next_u64()};
+    const Look look{rng.uniform_int(0, 2), rng.uniform(0.3, 0.9),
+                    rng.uniform(0.0, std::numbers::pi), rng.next_u64()};
     const Box2 b = object_bounds(obj);
     const double pad = off_len + kShadowPenumbraPx + 2.0;
     const int x0 = std::max(0, static_cast<int>(std::floor(b.min_x - pad)));
@@ -201,8 +207,8 @@ void render(const SceneConfig& config, const Lighting& light, std::span<const Sc
         const double coverage = std::clamp(0.5 - sd, 0.0, 1.0);  // 1-pixel anti-aliased edge
         if (coverage <= 0.0) continue;
         const double shade = surface_shade(obj, p, -sd, look, light_dir);
-        const auto pix = static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +
-                         static_cast<std::size_t>(x);
+        const auto pix =
+            static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x);
         Pixel{&scene.image.rgb[3 * pix]}.blend(obj.colour[0] * shade, obj.colour[1] * shade,
                                                obj.colour[2] * shade, coverage);
         if (coverage >= 0.5) scene.mask.labels[pix] = static_cast<std::uint8_t>(obj.id);
@@ -222,7 +228,8 @@ Scene generate_scene(const SceneConfig& config, std::uint64_t seed) {
   validate(config);
   Rng rng(seed);
   Scene scene;
-  const auto pixels = static_cast<std::size_t>(config.width) * static_cast<std::size_t>(config.height);
+  const auto pixels =
+      static_cast<std::size_t>(config.width) * static_cast<std::size_t>(config.height);
   scene.image = {config.width, config.height, std::vector<std::uint8_t>(3 * pixels)};
   scene.mask = {config.width, config.height, std::vector<std::uint8_t>(pixels, 0)};
   draw_table(config, rng, scene.image);

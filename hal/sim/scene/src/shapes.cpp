@@ -21,15 +21,29 @@ std::array<std::uint8_t, 3> random_colour(Rng& rng) {
   const double x = c * (1.0 - std::abs(std::fmod(hue, 2.0) - 1.0));
   double r = 0.0, g = 0.0, b = 0.0;
   switch (static_cast<int>(hue)) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
+    case 0:
+      r = c, g = x;
+      break;
+    case 1:
+      r = x, g = c;
+      break;
+    case 2:
+      g = c, b = x;
+      break;
+    case 3:
+      g = x, b = c;
+      break;
+    case 4:
+      r = x, b = c;
+      break;
+    default:
+      r = c, b = x;
+      break;
   }
   const double m = val - c;
-  auto to_byte = [](double v) { return static_cast<std::uint8_t>(std::clamp(v * 255.0, 0.0, 255.0)); };
+  auto to_byte = [](double v) {
+    return static_cast<std::uint8_t>(std::clamp(v * 255.0, 0.0, 255.0));
+  };
   return {to_byte(r + m), to_byte(g + m), to_byte(b + m)};
 }
 
@@ -37,11 +51,16 @@ std::array<std::uint8_t, 3> random_colour(Rng& rng) {
 
 std::string_view to_string(ShapeKind kind) {
   switch (kind) {
-    case ShapeKind::kBox: return "box";
-    case ShapeKind::kCylinder: return "cylinder";
-    case ShapeKind::kBar: return "bar";
-    case ShapeKind::kLShape: return "l-shape";
-    case ShapeKind::kPolygon: return "polygon";
+    case ShapeKind::kBox:
+      return "box";
+    case ShapeKind::kCylinder:
+      return "cylinder";
+    case ShapeKind::kBar:
+      return "bar";
+    case ShapeKind::kLShape:
+      return "l-shape";
+    case ShapeKind::kPolygon:
+      return "polygon";
   }
   return "unknown";
 }

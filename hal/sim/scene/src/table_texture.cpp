@@ -16,7 +16,9 @@ double lattice(std::int64_t ix, std::int64_t iy, std::uint64_t salt) {
   return static_cast<double>(h >> 11U) * 0x1.0p-53;
 }
 
-double smooth(double t) { return t * t * (3.0 - 2.0 * t); }
+double smooth(double t) {
+  return t * t * (3.0 - 2.0 * t);
+}
 
 struct Colour {
   double r, g, b;
@@ -48,7 +50,8 @@ double value_noise(double x, double y, double cell, std::uint64_t salt) {
   const auto iy = static_cast<std::int64_t>(y0);
   const double tx = smooth(fx - x0);
   const double ty = smooth(fy - y0);
-  const double top = lattice(ix, iy, salt) + (lattice(ix + 1, iy, salt) - lattice(ix, iy, salt)) * tx;
+  const double top =
+      lattice(ix, iy, salt) + (lattice(ix + 1, iy, salt) - lattice(ix, iy, salt)) * tx;
   const double bottom =
       lattice(ix, iy + 1, salt) + (lattice(ix + 1, iy + 1, salt) - lattice(ix, iy + 1, salt)) * tx;
   return top + (bottom - top) * ty;
@@ -130,13 +133,15 @@ void draw_table(const SceneConfig& config, Rng& rng, RgbImage& image) {
         default: {  // tiled natural image
           const int sx = (x + off_x) % photo->width;
           const int sy = (y + off_y) % photo->height;
-          const auto idx = 3 * (static_cast<std::size_t>(sy) * static_cast<std::size_t>(photo->width) +
-                                static_cast<std::size_t>(sx));
+          const auto idx =
+              3 * (static_cast<std::size_t>(sy) * static_cast<std::size_t>(photo->width) +
+                   static_cast<std::size_t>(sx));
           c = {photo->rgb[idx] / 255.0, photo->rgb[idx + 1] / 255.0, photo->rgb[idx + 2] / 255.0};
           break;
         }
       }
-      const double gradient = ((px - cx) * std::cos(light_angle) + (py - cy) * std::sin(light_angle)) / diag;
+      const double gradient =
+          ((px - cx) * std::cos(light_angle) + (py - cy) * std::sin(light_angle)) / diag;
       const double vignette = 1.0 - 0.15 * (std::hypot(px - cx, py - cy) / diag);
       const double light = (1.0 + light_strength * gradient) * vignette;
       const auto idx = 3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) +

@@ -80,7 +80,8 @@ int main(int argc, char** argv) {
     std::size_t rects = 0;
     for (int i = 0; i < count; ++i) {
       const int index = first_index + i;
-      const auto s = scene::generate_scene(config, scene::derive_seed(seed, static_cast<std::uint64_t>(index)));
+      const auto s = scene::generate_scene(
+          config, scene::derive_seed(seed, static_cast<std::uint64_t>(index)));
       scene::write_cornell_sample(out_dir, index, s);
       rects += s.grasps.size();
     }
