@@ -1,0 +1,31 @@
+#pragma once
+// The codec models this server holds, by model id (HELLO.model_id, models/FORMAT.md §4).
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+
+namespace edgegrasp::server::net {
+
+struct ModelInfo {
+  std::uint16_t latent_channels = 0;
+  std::uint16_t downsample = 0;
+};
+
+class ModelCatalog {
+ public:
+  void add(std::uint64_t model_id, ModelInfo info) { models_[model_id] = info; }
+  [[nodiscard]] std::optional<ModelInfo> find(std::uint64_t model_id) const {
+    const auto it = models_.find(model_id);
+    if (it == models_.end()) return std::nullopt;
+    return it->second;
+  }
+  [[nodiscard]] bool empty() const { return models_.empty(); }
+  // "0x0123456789abcdef, ..." for refusal reasons and logs.
+  [[nodiscard]] std::string describe() const;
+
+ private:
+  std::map<std::uint64_t, ModelInfo> models_;
+};
+
+}  // namespace edgegrasp::server::net

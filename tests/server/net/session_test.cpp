@@ -1,0 +1,420 @@
+// The robots' port end to end inside one process: a real Server (TLS 1.3, mutual auth) with a
+// fake FrameProcessor, and the real protocol client.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <boost/asio/connect.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/read.hpp>
+#include <condition_variable>
+#include <deque>
+#include <future>
+#include <mutex>
+#include <thread>
+
+#include "edgegrasp/server/client/client.hpp"
+#include "edgegrasp/server/net/server.hpp"
+#include "edgegrasp/server/net/tls_config.hpp"
+#include "test_pki.hpp"
+
+namespace asio = boost::asio;
+namespace ep = edgegrasp::protocol;
+namespace en = edgegrasp::server::net;
+namespace ec = edgegrasp::server::client;
+using namespace std::chrono_literals;
+
+namespace {
+
+constexpr std::uint64_t kModel = 0x1122334455667788ULL;
+
+// Answers each frame from its own thread with one grasp whose cx is the frame's width; in hold
+// mode it keeps frames until release().
+class FakeProcessor : public en::FrameProcessor {
+ public:
+  ~FakeProcessor() override { release(); }
+  void submit(en::FrameWork work, std::function<void(en::FrameOutcome)> done) override {
+    std::unique_lock lock(mutex_);
+    ++submitted_;
+    if (hold_) {
+      held_.emplace_back(std::move(work), std::move(done));
+      return;
+    }
+    lock.unlock();
+    std::thread([work = std::move(work), done = std::move(done)] { done(answer(work)); }).detach();
+  }
+  void hold() {
+    const std::lock_guard lock(mutex_);
+    hold_ = true;
+  }
+  void release() {
+    std::deque<std::pair<en::FrameWork, std::function<void(en::FrameOutcome)>>> held;
+    {
+      const std::lock_guard lock(mutex_);
+      hold_ = false;
+      held.swap(held_);
+    }
+    for (auto& [work, done] : held) done(answer(work));
+  }
+  int submitted() const {
+    const std::lock_guard lock(mutex_);
+    return submitted_;
+  }
+
+  static en::FrameOutcome answer(const en::FrameWork& work) {
+    en::FrameOutcome out;
+    if (!work.frame.data.empty() && work.frame.data[0] == 0xEE) {
+      out.status = en::FrameOutcome::Status::kFailed;
+      out.error = ep::ErrorCode::kBadField;
+      out.detail = "undecodable";
+      return out;
+    }
+    ep::Grasp g;
+    g.cx = static_cast<float>(work.frame.width);
+    g.score = 0.5f;
+    out.grasps.grasps.push_back(g);
+    out.grasps.detect_us = 7;
+    return out;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  bool hold_ = false;
+  int submitted_ = 0;
+  std::deque<std::pair<en::FrameWork, std::function<void(en::FrameOutcome)>>> held_;
+};
+
+ep::Hello hello_for(const std::string& device, std::uint64_t model = kModel) {
+  ep::Hello h;
+  h.device_id = device;
+  h.model_id = model;
+  h.schemes = ep::scheme_bit(ep::Scheme::kLatent) | ep::scheme_bit(ep::Scheme::kRaw);
+  h.latent_channels = 8;
+  h.downsample = 16;
+  return h;
+}
+
+ep::Frame raw_frame(std::uint16_t w = 4, std::uint16_t h = 2) {
+  ep::Frame f;
+  f.scheme = ep::Scheme::kRaw;
+  f.channels = 3;
+  f.height = f.image_height = h;
+  f.width = f.image_width = w;
+  f.scale = 1.0f / 255.0f;
+  f.data.assign(std::size_t{3} * w * h, 100);
+  return f;
+}
+
+class SessionTest : public ::testing::Test {
+ protected:
+  void start(bool tls = true) {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    en::ServerConfig cfg;
+    cfg.limits = limits_;
+    cfg.schemes = ep::scheme_bit(ep::Scheme::kLatent) | ep::scheme_bit(ep::Scheme::kRaw);
+    cfg.allowlist = en::Allowlist({"robot-1", "intruder"});
+    cfg.models.add(kModel, {8, 16});
+    if (tls)
+      tls_.emplace(
+          en::make_server_tls_context({pki + "/ca.crt", pki + "/server.crt", pki + "/server.key"}));
+    server_ = std::make_unique<en::Server>(io_, cfg, tls ? &*tls_ : nullptr, processor_, metrics_);
+    server_->listen({asio::ip::make_address("127.0.0.1"), 0});
+    server_->start();
+    for (int i = 0; i < 2; ++i) threads_.emplace_back([this] { io_.run(); });
+  }
+  void TearDown() override {
+    processor_.release();
+    if (server_) {
+      auto drained = std::make_shared<std::promise<void>>();
+      server_->drain([drained] { drained->set_value(); });
+      drained->get_future().wait_for(5s);
+    }
+    work_.reset();
+    io_.stop();
+    for (auto& t : threads_) t.join();
+  }
+  ec::ClientOptions options(const std::string& device, bool tls = true) const {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    ec::ClientOptions o;
+    o.port = server_->port();
+    o.timeout = 3s;
+    if (tls)
+      o.tls = en::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
+                           pki + "/devices/" + device + ".key"};
+    return o;
+  }
+  static ep::Envelope expect_message(ec::Client& c) {
+    auto m = c.receive();
+    if (!m) throw std::runtime_error("connection closed");
+    return *m;
+  }
+  static ep::Error expect_error_then_close(ec::Client& c) {
+    const auto m = expect_message(c);
+    const auto* e = std::get_if<ep::Error>(&m.message);
+    if (e == nullptr)
+      throw std::runtime_error("expected ERROR, got " +
+                               std::string(ep::to_string(ep::type_of(m.message))));
+    const auto after = c.receive();
+    EXPECT_FALSE(after.has_value()) << "server kept the connection open after ERROR";
+    return *e;
+  }
+
+  asio::io_context io_;
+  asio::executor_work_guard<asio::io_context::executor_type> work_ = asio::make_work_guard(io_);
+  std::vector<std::thread> threads_;
+  en::SessionLimits limits_;
+  std::optional<asio::ssl::context> tls_;
+  FakeProcessor processor_;
+  edgegrasp::server::metrics::ServerMetrics metrics_;
+  std::unique_ptr<en::Server> server_;
+};
+
+}  // namespace
+
+TEST_F(SessionTest, Hello_AcceptedWhenCertificateMatchesDeviceId) {
+  start();
+  ec::Client c(options("robot-1"));
+  const auto ack = c.hello(hello_for("robot-1"));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kOk);
+  EXPECT_EQ(ack.version, 1);
+  EXPECT_EQ(ack.max_payload, limits_.max_payload);
+  EXPECT_EQ(ack.idle_timeout_ms, limits_.idle_timeout.count());
+}
+
+TEST_F(SessionTest, Frame_AnsweredWithGraspsNamingItsSeq) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  const auto seq = c.send(raw_frame(33, 2));
+  const auto m = expect_message(c);
+  const auto* g = std::get_if<ep::Grasps>(&m.message);
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->frame_seq, seq);
+  ASSERT_EQ(g->grasps.size(), 1U);
+  EXPECT_EQ(g->grasps[0].cx, 33.0f);
+  EXPECT_EQ(metrics_.devices()["robot-1"].frames_in, 1U);
+}
+
+TEST_F(SessionTest, Ping_EchoedAsPong) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  c.send(ep::Ping{123456});
+  const auto m = expect_message(c);
+  const auto* p = std::get_if<ep::Pong>(&m.message);
+  ASSERT_NE(p, nullptr);
+  EXPECT_EQ(p->echo_us, 123456U);
+}
+
+TEST_F(SessionTest, Hello_DeviceIdOtherThanCertificateRefusedUnauthorized) {
+  start();
+  ec::Client c(options("intruder"));  // allowlisted, valid cert, but claims to be robot-1
+  const auto ack = c.hello(hello_for("robot-1"));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
+  EXPECT_NE(ack.reason.find("certificate"), std::string::npos) << ack.reason;
+  EXPECT_FALSE(c.receive().has_value());
+}
+
+TEST_F(SessionTest, Hello_DeviceNotOnAllowlistRefused) {
+  start();
+  ec::Client c(options("robot-2"));  // valid certificate from the right CA, not allowlisted
+  const auto ack = c.hello(hello_for("robot-2"));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
+  EXPECT_NE(ack.reason.find("allowlist"), std::string::npos) << ack.reason;
+}
+
+TEST_F(SessionTest, Hello_UnknownModelRefusedWithReason) {
+  start();
+  ec::Client c(options("robot-1"));
+  const auto ack = c.hello(hello_for("robot-1", 0xdeadbeefULL));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kUnknownModel);
+  EXPECT_NE(ack.reason.find("0x00000000deadbeef"), std::string::npos) << ack.reason;
+  EXPECT_NE(ack.reason.find("0x1122334455667788"), std::string::npos) << ack.reason;
+}
+
+TEST_F(SessionTest, Handshake_CertificateFromAnotherCaRefused) {
+  start();
+  auto o = options("robot-1");
+  const auto& pki = edgegrasp::test::test_pki_dir();
+  o.tls->cert_file = pki + "/other-ca/robot-1.crt";
+  o.tls->key_file = pki + "/other-ca/robot-1.key";
+  // TLS 1.3 reports the client-certificate verdict after the client's handshake has finished,
+  // so the refusal shows at the first exchange at the latest.
+  EXPECT_THROW(
+      {
+        ec::Client c(o);
+        (void)c.hello(hello_for("robot-1"));
+      },
+      ec::ClientError);
+}
+
+TEST_F(SessionTest, Handshake_NoClientCertificateRefused) {
+  start();
+  auto o = options("robot-1");
+  const auto& pki = edgegrasp::test::test_pki_dir();
+  o.tls->cert_file = pki + "/server.crt";  // a client context needs some key pair to load;
+  o.tls->key_file = pki + "/server.key";   // the server cert is not a clientAuth cert
+  EXPECT_THROW(
+      {
+        ec::Client c(o);
+        (void)c.hello(hello_for("robot-1"));
+      },
+      ec::ClientError);
+  EXPECT_GE(metrics_.connections_refused.load(), 1U);
+}
+
+TEST_F(SessionTest, Malformed_BadMagicGetsErrorAndOtherSessionsKeepRunning) {
+  start();
+  ec::Client good(options("robot-1"));
+  ASSERT_EQ(good.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  ec::Client bad(options("intruder"));
+  ASSERT_EQ(bad.hello(hello_for("intruder")).status, ep::ErrorCode::kOk);
+  std::vector<std::uint8_t> junk(24, 0x42);
+  bad.send_bytes(junk);
+  EXPECT_EQ(expect_error_then_close(bad).code, ep::ErrorCode::kBadMagic);
+  const auto seq = good.send(raw_frame());
+  const auto m = expect_message(good);
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(m.message));
+  EXPECT_EQ(std::get<ep::Grasps>(m.message).frame_seq, seq);
+}
+
+TEST_F(SessionTest, OutOfOrder_SeqNotIncreasingIsUnexpectedMessage) {
+  start();
+  ec::Client c(options("robot-1"));
+  c.send(ep::Envelope{10, hello_for("robot-1")});
+  ASSERT_TRUE(std::holds_alternative<ep::HelloAck>(expect_message(c).message));
+  c.send(ep::Envelope{10, raw_frame()});
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnexpectedMessage);
+}
+
+TEST_F(SessionTest, OutOfOrder_FrameBeforeHelloIsUnexpectedMessage) {
+  start();
+  ec::Client c(options("robot-1"));
+  c.send(raw_frame());
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnexpectedMessage);
+}
+
+TEST_F(SessionTest, OutOfOrder_SecondHelloIsUnexpectedMessage) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  c.send(hello_for("robot-1"));
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnexpectedMessage);
+}
+
+TEST_F(SessionTest, Frame_SchemeNotAgreedInHelloIsUnsupportedScheme) {
+  start();
+  ec::Client c(options("robot-1"));
+  auto h = hello_for("robot-1");
+  h.schemes = ep::scheme_bit(ep::Scheme::kLatent);
+  ASSERT_EQ(c.hello(h).status, ep::ErrorCode::kOk);
+  c.send(raw_frame());
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnsupportedScheme);
+}
+
+TEST_F(SessionTest, Frame_ProcessingFailureGetsErrorWithProcessorsCode) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  auto f = raw_frame(1, 1);
+  f.data = {0xEE, 0, 0};  // the fake refuses frames starting with 0xEE
+  c.send(f);
+  const auto e = expect_error_then_close(c);
+  EXPECT_EQ(e.code, ep::ErrorCode::kBadField);
+  EXPECT_NE(e.text.find("undecodable"), std::string::npos) << e.text;
+  EXPECT_EQ(metrics_.devices()["robot-1"].frames_failed, 1U);
+}
+
+TEST_F(SessionTest, Limits_ConnectionOverLimitGetsOverloaded) {
+  limits_.max_connections = 1;
+  start();
+  ec::Client first(options("robot-1"));
+  ASSERT_EQ(first.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  ec::Client second(options("intruder"));
+  EXPECT_EQ(expect_error_then_close(second).code, ep::ErrorCode::kOverloaded);
+}
+
+TEST_F(SessionTest, Limits_IdleSessionTimesOut) {
+  limits_.idle_timeout = 200ms;
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kTimeout);
+}
+
+// Given a TCP client that never starts TLS, when the handshake limit passes, then the server
+// closes the connection (the slow-loris bound).
+TEST_F(SessionTest, Limits_SilentTcpClientClosedAfterHandshakeTimeout) {
+  limits_.handshake_timeout = 300ms;
+  start();
+  asio::io_context io;
+  asio::ip::tcp::socket s(io);
+  s.connect({asio::ip::make_address("127.0.0.1"), server_->port()});
+  std::array<char, 16> buf{};
+  boost::system::error_code err;
+  const auto t0 = std::chrono::steady_clock::now();
+  (void)s.read_some(asio::buffer(buf), err);
+  EXPECT_TRUE(err == asio::error::eof || err == asio::error::connection_reset) << err.message();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 3s);
+}
+
+TEST_F(SessionTest, Limits_PayloadAboveLimitIsTooLarge) {
+  limits_.max_payload = 1000;
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  c.send(raw_frame(100, 10));  // 3000 bytes of RGB
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kTooLarge);
+}
+
+// Given a frame in flight, when the server drains, then the robot gets its GRASPS, then BYE
+// (shutting_down), then EOF, and the drain callback runs once the session is gone.
+TEST_F(SessionTest, Drain_FinishesInFlightFrameThenSendsBye) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  processor_.hold();
+  const auto seq = c.send(raw_frame());
+  while (processor_.submitted() < 1) std::this_thread::sleep_for(1ms);
+  std::promise<void> drained;
+  server_->drain([&] { drained.set_value(); });
+  std::this_thread::sleep_for(50ms);
+  processor_.release();
+  const auto g = expect_message(c);
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(g.message));
+  EXPECT_EQ(std::get<ep::Grasps>(g.message).frame_seq, seq);
+  const auto b = expect_message(c);
+  ASSERT_TRUE(std::holds_alternative<ep::Bye>(b.message));
+  EXPECT_EQ(std::get<ep::Bye>(b.message).reason, ep::ErrorCode::kShuttingDown);
+  EXPECT_FALSE(c.receive().has_value());
+  EXPECT_EQ(drained.get_future().wait_for(3s), std::future_status::ready);
+  server_.reset();
+}
+
+TEST_F(SessionTest, Bye_FromRobotAnsweredAfterInFlightFrames) {
+  start();
+  ec::Client c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  processor_.hold();
+  c.send(raw_frame());
+  c.send(ep::Bye{});
+  while (processor_.submitted() < 1) std::this_thread::sleep_for(1ms);
+  processor_.release();
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(c).message));
+  const auto b = expect_message(c);
+  ASSERT_TRUE(std::holds_alternative<ep::Bye>(b.message));
+  EXPECT_EQ(std::get<ep::Bye>(b.message).reason, ep::ErrorCode::kOk);
+}
+
+TEST_F(SessionTest, Insecure_PlaintextWorksWhenServerRunsWithoutTls) {
+  start(/*tls=*/false);
+  ec::Client c(options("robot-1", /*tls=*/false));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  c.send(raw_frame());
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(c).message));
+}
+
+TEST_F(SessionTest, Tls_PlaintextClientRefusedByTlsServer) {
+  start();
+  ec::Client c(options("robot-1", /*tls=*/false));
+  EXPECT_THROW((void)c.hello(hello_for("robot-1")), ec::ClientError);
+}
