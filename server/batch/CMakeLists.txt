@@ -1,0 +1,4 @@
+add_library(edgegrasp_server_batch INTERFACE)
+add_library(edgegrasp::server_batch ALIAS edgegrasp_server_batch)
+target_include_directories(edgegrasp_server_batch INTERFACE include)
+target_link_libraries(edgegrasp_server_batch INTERFACE Threads::Threads)

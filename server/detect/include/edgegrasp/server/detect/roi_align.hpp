@@ -1,0 +1,22 @@
+#pragma once
+// ROI Align with torchvision.ops.roi_align's semantics (output roi_size x roi_size, spatial
+// scale 1 / feature_stride, sampling_ratio samples per bin side, `aligned` half-pixel offset).
+#include <span>
+
+#include "edgegrasp/server/detect/box.hpp"
+#include "edgegrasp/server/detect/params.hpp"
+
+namespace edgegrasp::server::detect {
+
+struct FeatureMap {
+  std::span<const float> data;  // [channels, height, width]
+  int channels, height, width;
+};
+
+// Floats the output needs: rois * channels * roi_size^2 (the caller owns the buffer).
+std::size_t roi_align_output_size(const DetectorParams& p, std::size_t rois, int channels);
+// out: [rois, channels, roi_size, roi_size]. Throws std::invalid_argument on size mismatches.
+void roi_align(const DetectorParams& p, const FeatureMap& features, std::span<const Box> rois,
+               std::span<float> out);
+
+}  // namespace edgegrasp::server::detect

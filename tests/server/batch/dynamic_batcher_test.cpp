@@ -1,0 +1,129 @@
+#include "edgegrasp/server/batch/dynamic_batcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <future>
+#include <mutex>
+#include <vector>
+
+namespace eb = edgegrasp::server::batch;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Records batches; blocks each batch until `gate` opens so tests control when workers are busy.
+struct Recorder {
+  std::mutex mutex;
+  std::vector<std::vector<int>> batches;
+  std::vector<int> dropped;
+  std::promise<void> gate;
+  std::shared_future<void> open = gate.get_future().share();
+  std::atomic<int> started{0};
+  bool gated = false;
+
+  eb::DynamicBatcher<int>::RunBatch run() {
+    return [this](std::vector<int>& batch) {
+      ++started;
+      if (gated) open.wait();
+      const std::lock_guard lock(mutex);
+      batches.push_back(batch);
+    };
+  }
+  eb::DynamicBatcher<int>::Dropped drop() {
+    return [this](int&& job) {
+      const std::lock_guard lock(mutex);
+      dropped.push_back(job);
+    };
+  }
+};
+
+}  // namespace
+
+// Given one active robot and a long max delay, a frame runs at once as a batch of 1.
+TEST(DynamicBatcher, SingleSource_RunsImmediatelyAsBatchOfOne) {
+  Recorder r;
+  eb::DynamicBatcher<int> b({8, 10s, 1}, r.run(), r.drop());
+  const auto t0 = std::chrono::steady_clock::now();
+  b.submit(1, 42);
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);  // far below the 10 s delay
+  b.stop();
+  ASSERT_EQ(r.batches.size(), 1U);
+  EXPECT_EQ(r.batches[0], std::vector<int>{42});
+}
+
+// Given a newer frame of the same robot while the older one still waits, the older is dropped
+// and the newer takes its place.
+TEST(DynamicBatcher, LatestWins_OlderWaitingFrameOfSameKeyDropped) {
+  Recorder r;
+  r.gated = true;
+  eb::DynamicBatcher<int> b({1, 0us, 1}, r.run(), r.drop());
+  b.submit(1, 10);  // taken by the worker, which then blocks on the gate
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  b.submit(1, 11);  // waits
+  b.submit(2, 20);  // another robot: unaffected
+  b.submit(1, 12);  // supersedes 11
+  EXPECT_EQ(b.queued(), 2U);
+  r.gate.set_value();
+  b.stop();
+  EXPECT_EQ(r.dropped, std::vector<int>{11});
+  ASSERT_EQ(r.batches.size(), 3U);
+  EXPECT_EQ(r.batches[0], std::vector<int>{10});
+  EXPECT_EQ(r.batches[1], std::vector<int>{12});  // kept robot 1's queue position
+  EXPECT_EQ(r.batches[2], std::vector<int>{20});
+}
+
+// Given 4 active robots, frames arriving within the delay are run together, up to max_batch.
+TEST(DynamicBatcher, ManySources_BatchesUpToMaxBatch) {
+  Recorder r;
+  r.gated = true;
+  eb::DynamicBatcher<int> b({3, 2s, 1}, r.run(), r.drop());
+  b.submit(9, 0);  // occupy the worker so the next frames queue up together
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  for (int k = 1; k <= 4; ++k) b.submit(static_cast<std::uint64_t>(k), k);
+  r.gate.set_value();
+  b.stop();
+  ASSERT_EQ(r.batches.size(), 3U);
+  EXPECT_EQ(r.batches[1], (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(r.batches[2], std::vector<int>{4});
+  EXPECT_TRUE(r.dropped.empty());
+}
+
+// Given 2 active robots, a waiting frame is joined by the other robot's frame arriving within
+// max_delay; when the other robot stays silent, the frame runs alone once the delay passes.
+TEST(DynamicBatcher, ManySources_WaitsForOtherRobotsWithinMaxDelay) {
+  Recorder r;
+  eb::DynamicBatcher<int> b({8, 300ms, 1}, r.run(), r.drop());
+  b.submit(1, 1);  // only robot 1 active: runs at once
+  while (r.started.load() < 1) std::this_thread::sleep_for(100us);
+  b.submit(2, 2);  // robots 1 and 2 active: waits for a second frame
+  std::this_thread::sleep_for(20ms);
+  EXPECT_EQ(r.started.load(), 1);
+  b.submit(1, 3);
+  while (r.started.load() < 2) std::this_thread::sleep_for(100us);
+  b.submit(2, 4);  // robot 1 silent from now on: runs alone once the 300 ms delay passes
+  while (r.started.load() < 3) std::this_thread::sleep_for(100us);
+  b.stop();
+  ASSERT_EQ(r.batches.size(), 3U);
+  EXPECT_EQ(r.batches[0], std::vector<int>{1});
+  EXPECT_EQ(r.batches[1], (std::vector<int>{2, 3}));
+  EXPECT_EQ(r.batches[2], std::vector<int>{4});
+}
+
+TEST(DynamicBatcher, Stop_RunsQueuedJobsAndDropsLaterSubmissions) {
+  Recorder r;
+  r.gated = true;
+  eb::DynamicBatcher<int> b({1, 0us, 1}, r.run(), r.drop());
+  b.submit(1, 1);
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  b.submit(2, 2);
+  auto stopper = std::async(std::launch::async, [&] { b.stop(); });
+  std::this_thread::sleep_for(20ms);
+  r.gate.set_value();
+  stopper.get();
+  b.submit(3, 3);  // after stop: refused through on_dropped
+  ASSERT_EQ(r.batches.size(), 2U);
+  EXPECT_EQ(r.batches[1], std::vector<int>{2});
+  EXPECT_EQ(r.dropped, std::vector<int>{3});
+}
