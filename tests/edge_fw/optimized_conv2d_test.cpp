@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <iostream>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
@@ -50,6 +52,10 @@ TEST(OptimizedConv2d, EverySupportedIsa_IsListed) {
   const std::vector<Isa> isas = supported_isas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), best_isa());
+  std::string names;
+  for (const Isa isa : isas) names += std::string(isa_name(isa)) + " ";
+  std::cout << "supported: " << names << "\n";  // the cross runs' logs show what was tested
+  RecordProperty("isas", names);
 }
 
 TEST(OptimizedConv2d, RandomShapes_BitIdenticalToReference) {

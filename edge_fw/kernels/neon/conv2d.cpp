@@ -1,0 +1,121 @@
+// NEON CONV2D: packing, input padding and the tile loop (baseline -march); the microkernels are
+// in conv2d_neon.cpp and, on aarch64, conv2d_dotprod.cpp (used only when HWCAP has ASIMDDP).
+#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+
+#if defined(__aarch64__)
+#include <asm/hwcap.h>
+#include <sys/auxv.h>
+#endif
+
+#include "../packed_conv2d.hpp"
+#include "conv2d_isa.hpp"
+
+namespace edgegrasp::edge_fw::kernels {
+namespace {
+
+using detail::PackedLayout;
+using detail::sz;
+
+// NEON multiplies signed int8/int16 directly: the input enters unshifted.
+constexpr std::int32_t kInputOffset = 0;
+
+bool has_dotprod() noexcept {
+#if defined(__aarch64__)
+  return (getauxval(AT_HWCAP) & HWCAP_ASIMDDP) != 0;
+#else
+  return false;
+#endif
+}
+
+std::size_t elem_bytes(Isa isa) noexcept {
+  return isa == Isa::kNeonDotprod ? 1 : 2;
+}
+
+}  // namespace
+
+std::vector<Isa> supported_isas() {
+  std::vector<Isa> isas;
+  if (has_dotprod()) isas.push_back(Isa::kNeonDotprod);
+  isas.push_back(Isa::kNeon);
+  return isas;
+}
+
+Isa best_isa() {
+  return has_dotprod() ? Isa::kNeonDotprod : Isa::kNeon;
+}
+
+std::string_view isa_name(Isa isa) noexcept {
+  switch (isa) {
+    case Isa::kX86Avx2:
+      return "x86-avx2";
+    case Isa::kX86Avx512Vnni:
+      return "x86-avx512vnni";
+    case Isa::kNeon:
+      return "neon";
+    case Isa::kNeonDotprod:
+      return "neon-dotprod";
+  }
+  return "unknown";
+}
+
+std::size_t conv2d_packed_bytes(const Conv2dParams& p, Isa isa) noexcept {
+  const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
+  return l.quant_bytes + l.weight_bytes;
+}
+
+void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
+                 std::span<std::byte> packed) noexcept {
+  const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
+  detail::write_quant(p, l, w, kInputOffset, packed.data());
+  std::byte* dst = packed.data() + l.quant_bytes;
+  const std::int32_t blocks = l.oc_pad / detail::kOcBlock;
+  if (isa == Isa::kNeonDotprod) {
+    // [block][k / 4][16 channels][4], as the x86 VNNI layout.
+    auto* out = detail::as<std::int8_t>(dst);
+    for (std::int32_t b = 0; b < blocks; ++b) {
+      for (std::int32_t g = 0; g < l.k_total / 4; ++g) {
+        for (std::int32_t j = 0; j < 16; ++j) {
+          for (std::int32_t t = 0; t < 4; ++t) {
+            *out++ = static_cast<std::int8_t>(detail::weight_at(p, l, w, b * 16 + j, 4 * g + t));
+          }
+        }
+      }
+    }
+    return;
+  }
+  // Plain NEON: [block][k][16 channels] as int16.
+  auto* out = detail::as<std::int16_t>(dst);
+  for (std::int32_t b = 0; b < blocks; ++b) {
+    for (std::int32_t k = 0; k < l.k_total; ++k) {
+      for (std::int32_t j = 0; j < 16; ++j) {
+        *out++ = static_cast<std::int16_t>(detail::weight_at(p, l, w, b * 16 + j, k));
+      }
+    }
+  }
+}
+
+std::size_t conv2d_scratch_bytes(const Conv2dParams& p, Isa isa) noexcept {
+  const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
+  return sz(l.padded_h) * sz(l.padded_w) * sz(l.ic_pad) * elem_bytes(isa);
+}
+
+void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+            std::span<const std::int8_t> in, std::span<std::int8_t> out,
+            std::span<std::byte> scratch) noexcept {
+  const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
+#if defined(__aarch64__)
+  if (isa == Isa::kNeonDotprod) {
+    auto* padded = detail::as<std::int8_t>(scratch.data());
+    detail::pad_input(p, l, in, kInputOffset, padded);
+    detail::run_tiles(p, l, packed.data(), static_cast<const std::int8_t*>(padded), out.data(),
+                      neon::kDotMr, neon::kDotNb, 1, neon::ukernel_dotprod);
+    return;
+  }
+#endif
+  auto* padded = detail::as<std::int16_t>(scratch.data());
+  detail::pad_input(p, l, in, kInputOffset, padded);
+  detail::run_tiles(p, l, packed.data(), static_cast<const std::int16_t*>(padded), out.data(),
+                    neon::kNeonMr, neon::kNeonNb, 2, neon::ukernel_neon);
+}
+
+}  // namespace edgegrasp::edge_fw::kernels

@@ -1,0 +1,29 @@
+#pragma once
+// The NEON microkernels. conv2d_dotprod.cpp is compiled with -march=armv8.2-a+dotprod and
+// reached only when HWCAP reports ASIMDDP.
+
+#include <cstdint>
+
+#include "../ukernel_args.hpp"
+
+namespace edgegrasp::edge_fw::kernels::neon {
+
+// vmlal_n_s16 on int16: 16 channels = 4 int32x4 accumulators per pixel.
+#if defined(__aarch64__)
+inline constexpr std::int32_t kNeonMr = 4;  // 16 accumulators of 32 q-registers
+#else
+inline constexpr std::int32_t kNeonMr = 2;  // armv7 has 16 q-registers: 8 accumulators
+#endif
+inline constexpr std::int32_t kNeonNb = 1;
+void ukernel_neon(const detail::UkernelArgs<std::int16_t>& a, std::int32_t pixels,
+                  std::int32_t blocks) noexcept;
+
+#if defined(__aarch64__)
+// sdot (vdotq_s32) on int8 × int8: 4 pixels × 16 channels = 16 accumulators.
+inline constexpr std::int32_t kDotMr = 4;
+inline constexpr std::int32_t kDotNb = 1;
+void ukernel_dotprod(const detail::UkernelArgs<std::int8_t>& a, std::int32_t pixels,
+                     std::int32_t blocks) noexcept;
+#endif
+
+}  // namespace edgegrasp::edge_fw::kernels::neon
