@@ -136,9 +136,21 @@ class Decoder(nn.Module):
         self.res3 = Residual(48, 96)
         self.up2 = nn.ConvTranspose2d(48, 3, 4, 4)
         self.post = Residual(3, 32)
+        self.delta_folded = False
+
+    def folded(self, delta: float) -> "Decoder":
+        """A copy for export with Δ folded into the first conv (graph input: the plain symbols)."""
+        import copy
+
+        d = copy.deepcopy(self).eval()
+        with torch.no_grad():
+            d.inp.weight.mul_(delta)
+            d.delta.fill_(delta)
+        d.delta_folded = True
+        return d
 
     def forward(self, q: torch.Tensor) -> torch.Tensor:
-        t = self.inp(q * self.delta)
+        t = self.inp(q) if self.delta_folded else self.inp(q * self.delta)
         t = self.res1(t)
         t = self.res2(self.up1(t))
         t = self.res3(t)
