@@ -14,7 +14,7 @@ PACKAGES=(
   libeigen3-dev libboost-dev libboost-system-dev libssl-dev openssl libspdlog-dev libfmt-dev
   libcli11-dev libopencv-dev libtorch-dev libxnnpack-dev libpthreadpool-dev
   # image codecs the learned codec is compared against
-  libturbojpeg0-dev libjpeg62-turbo-dev libwebp-dev libopenjp2-7-dev libavif-dev
+  libturbojpeg0-dev libjpeg62-turbo-dev libwebp-dev libopenjp2-7-dev libavif-dev libavif-bin
   # training and export (Debian's PyTorch, for /usr/bin/python3)
   python3 python3-pytest python3-numpy python3-scipy python3-torch python3-torchvision python3-onnx
   python3-matplotlib python3-skimage python3-sklearn python3-pil python3-opencv opencv-doc
