@@ -33,3 +33,24 @@ elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
 else()
   message(FATAL_ERROR "edge_fw: no optimized kernel family for ${CMAKE_SYSTEM_PROCESSOR}")
 endif()
+
+# The model runtime and the latent codec. OpenSSL (host only here) verifies the model id.
+add_library(edgegrasp_edge_fw
+  model/model_loader.cpp
+  model/preprocess.cpp
+  model/encoder.cpp
+  codec/latent_coder.cpp)
+add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
+target_include_directories(edgegrasp_edge_fw PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(edgegrasp_edge_fw
+  PUBLIC edgegrasp::edge_fw_kernels edgegrasp::entropy
+  PRIVATE edgegrasp::protocol edgegrasp::warnings)
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+if(OpenSSL_FOUND)
+  target_link_libraries(edgegrasp_edge_fw PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(edgegrasp_edge_fw PRIVATE EDGEGRASP_EDGE_FW_HAVE_OPENSSL=1)
+else()
+  target_compile_definitions(edgegrasp_edge_fw PRIVATE EDGEGRASP_EDGE_FW_HAVE_OPENSSL=0)
+  message(STATUS "edge_fw: no OpenSSL for this target; the loader checks CRC32C but not model_id")
+endif()

@@ -10,3 +10,4 @@ edgegrasp_add_test(edge_fw_optimized_conv2d_test SOURCES optimized_conv2d_test.c
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^arm64")
   target_compile_options(edge_fw_reference_kernels_test PRIVATE -ffp-contract=off)
 endif()
+edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw)

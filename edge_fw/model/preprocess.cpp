@@ -1,0 +1,24 @@
+#include "edgegrasp/edge_fw/model/preprocess.hpp"
+
+#include <cstddef>
+
+namespace edgegrasp::edge_fw::model {
+
+void preprocess_rgb(std::span<const std::uint8_t> rgb, std::int32_t height, std::int32_t width,
+                    std::int32_t padded_h, std::int32_t padded_w,
+                    std::span<std::int8_t> out) noexcept {
+  const auto w = static_cast<std::size_t>(width);
+  const auto pw = static_cast<std::size_t>(padded_w);
+  for (std::int32_t y = 0; y < padded_h; ++y) {
+    const auto sy =
+        static_cast<std::size_t>(y < height ? y : height - 1);  // replicate the last row
+    const std::uint8_t* src = rgb.data() + sy * w * 3;
+    std::int8_t* dst = out.data() + static_cast<std::size_t>(y) * pw * 3;
+    for (std::size_t i = 0; i < w * 3; ++i) dst[i] = static_cast<std::int8_t>(src[i] - 128);
+    for (std::size_t x = w; x < pw; ++x) {  // replicate the last column
+      for (std::size_t c = 0; c < 3; ++c) dst[x * 3 + c] = dst[(w - 1) * 3 + c];
+    }
+  }
+}
+
+}  // namespace edgegrasp::edge_fw::model
