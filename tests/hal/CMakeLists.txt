@@ -3,7 +3,7 @@ edgegrasp_add_test(hal_memory_can_bus_test SOURCES memory_can_bus_test.cpp LIBS 
 edgegrasp_add_test(hal_ppm_image_test SOURCES ppm_image_test.cpp LIBS edgegrasp::hal_sim)
 edgegrasp_add_test(hal_file_camera_test SOURCES file_camera_test.cpp LIBS edgegrasp::hal_sim)
 foreach(t IN ITEMS canopen linux emulator)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${t}/CMakeLists.txt" AND TARGET edgegrasp_hal_${t})
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${t}/CMakeLists.txt")
     add_subdirectory(${t})
   endif()
 endforeach()
