@@ -2,6 +2,10 @@
 // the HIL suite runs over vcan, here deterministic and fast.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <string>
+#include <vector>
+
 #include "edgegrasp/hal/canopen/gripper_driver.hpp"
 #include "edgegrasp/hal/emulator/gripper_node.hpp"
 #include "edgegrasp/hal/sim/memory_can_bus.hpp"
@@ -46,6 +50,26 @@ class DriverEmulatorTest : public ::testing::Test {
   }
   void cansend(const char* text) { ASSERT_EQ(user->send(*parse_can_frame(text)), CanResult::kOk); }
 };
+
+// The bring-up as the HIL suite checks it on vcan: NMT, SDO, RPDO frames (ids 000, 60A, 58A, 20A)
+// up to enable operation, against the golden file both suites share.
+TEST_F(DriverEmulatorTest, BringUp_MatchesGoldenFrames) {
+  std::vector<std::string> got;
+  for (const CanFrame& f : net.log()) {
+    if (f.id == 0x000 || f.id == 0x60A || f.id == 0x58A || f.id == 0x20A)
+      got.push_back(to_string(f));
+    if (!got.empty() && got.back() == "20A#0F0010270000") break;
+  }
+  std::ifstream in(std::string(EDGEGRASP_TEST_DATA_DIR) + "/hal_hil/bringup.frames");
+  ASSERT_TRUE(in.good()) << "missing tests/data/hal_hil/bringup.frames";
+  std::vector<std::string> want;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != '#') want.push_back(line.substr(0, line.find(' ')));
+  }
+  std::string dump;
+  for (const auto& g : got) dump += g + "\n";
+  EXPECT_EQ(got, want) << dump;
+}
 
 TEST_F(DriverEmulatorTest, OpenThenCloseOnObject_Holds) {
   ASSERT_EQ(driver.open(0.060, clock.now()), GripperResult::kAccepted);
