@@ -11,3 +11,12 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES 
   target_compile_options(edge_fw_reference_kernels_test PRIVATE -ffp-contract=off)
 endif()
 edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_model_loader_test SOURCES model_loader_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::protocol)
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+if(OpenSSL_FOUND)
+  target_link_libraries(edge_fw_model_loader_test PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(edge_fw_model_loader_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
+endif()
+edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)

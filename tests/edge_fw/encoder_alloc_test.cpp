@@ -1,0 +1,112 @@
+// The graph runner allocates nothing per frame after create(): counted by a replaced global
+// operator new. Also prints the memory the encoder holds (arena + packed weights).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <new>
+
+#include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "golden_files.hpp"
+
+namespace {
+std::atomic<std::size_t> g_allocations{0};
+}
+
+// Every form of operator new funnels through these (the sized/array/nothrow forms default to
+// them; the aligned forms are replaced too, since the arena uses them).
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  ++g_allocations;
+  const auto al = static_cast<std::size_t>(a);
+  if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return operator new(n, a);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  std::free(p);
+}
+
+namespace edgegrasp::edge_fw {
+namespace {
+
+// The counter itself: a vector allocation is seen (else a zero below would prove nothing).
+TEST(EncoderAllocations, Counter_SeesAllocations) {
+  const std::size_t before = g_allocations.load();
+  auto v = std::make_unique<std::vector<int>>(100);
+  EXPECT_GE(g_allocations.load() - before, 2u);
+}
+
+// Given an encoder created for 240×320 and one warm-up frame, when three more frames are encoded
+// and entropy-coded into a caller buffer, then operator new is never called.
+TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  model::LoadResult r = model::load_model(bytes);
+  ASSERT_TRUE(r.model) << r.describe();
+  const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
+  std::string err;
+  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err);
+  ASSERT_TRUE(enc) << err;
+  std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
+  ASSERT_EQ(codec::encode_latent(enc->encode(rgb), r.model->tables, stream).error,
+            entropy::Error::kOk);  // warm-up
+
+  const std::size_t before = g_allocations.load();
+  std::size_t bytes_out = 0;
+  for (int frame = 0; frame < 3; ++frame) {
+    const auto latent = enc->encode(rgb);
+    const auto res = codec::encode_latent(latent, r.model->tables, stream);
+    ASSERT_EQ(res.error, entropy::Error::kOk);
+    bytes_out = res.bytes;
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0u);
+  EXPECT_EQ(bytes_out, 25540u);  // the golden stream's length (the golden test checks its bytes)
+  std::printf(
+      "encoder memory at 240x320 (%s): arena %zu B (scratch %zu B), packed weights %zu B, "
+      "%.1f MMAC/frame\n",
+      std::string(kernels::isa_name(enc->isa())).c_str(), enc->arena_bytes(), enc->scratch_bytes(),
+      enc->packed_weight_bytes(), static_cast<double>(enc->macs()) / 1e6);
+  // Sanity of the plan: far below the sum of all tensors (13 tensors, up to 80·60·96 bytes each).
+  EXPECT_LT(enc->arena_bytes(), 2u * 1024u * 1024u);
+}
+
+TEST(EncoderAllocations, WrongFrameSize_ReturnsEmptyWithoutTouchingMemory) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  model::LoadResult r = model::load_model(bytes);
+  ASSERT_TRUE(r.model);
+  std::string err;
+  auto enc = model::Encoder::create(*r.model, 29, 37, kernels::best_isa(), &err);
+  ASSERT_TRUE(enc) << err;
+  std::vector<std::uint8_t> short_frame(29 * 37 * 3 - 1);
+  EXPECT_TRUE(enc->encode(short_frame).empty());
+  EXPECT_FALSE(model::Encoder::create(*r.model, 0, 37, kernels::best_isa(), &err));
+  EXPECT_NE(err.find("input size"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace edgegrasp::edge_fw

@@ -1,0 +1,58 @@
+// libFuzzer target for edge_fw::model::load_model. Seeds: tests/data/fuzz_model_loader/ (the
+// shipped model files, byte for byte). The CRC and the model id reject almost every mutation, so
+// an input refused for either is loaded a second time resealed (id and CRC recomputed over the
+// mutated bytes): that lets the fuzzer reach every structural check behind them.
+#include <cstddef>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/protocol/crc32c.hpp"
+
+#if EDGEGRASP_FUZZ_HAVE_OPENSSL
+#include <openssl/sha.h>
+#endif
+
+namespace {
+
+using namespace edgegrasp::edge_fw;
+
+void check_and_run(const std::vector<std::uint8_t>& bytes) {
+  const model::LoadResult r = model::load_model(bytes);
+  if (r.model.has_value() != (r.error == model::LoadError::kOk)) std::abort();
+  if (!r.model) {
+    if (r.where.empty() || r.message.empty()) std::abort();  // every refusal names its field
+    return;
+  }
+  std::string err;
+  auto enc = model::Encoder::create(*r.model, 17, 23, kernels::best_isa(), &err);
+  if (!enc) return;
+  std::vector<std::uint8_t> rgb(17 * 23 * 3, 77);
+  if (enc->encode(rgb).size() != enc->latent_shape().elements()) std::abort();
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  std::vector<std::uint8_t> bytes(data, data + size);
+  const model::LoadResult first = model::load_model(bytes);
+  if (first.error != model::LoadError::kCrcMismatch &&
+      first.error != model::LoadError::kModelIdMismatch) {
+    check_and_run(bytes);
+    return 0;
+  }
+  if (bytes.size() < 48) return 0;
+#if EDGEGRASP_FUZZ_HAVE_OPENSSL
+  std::uint8_t digest[SHA256_DIGEST_LENGTH];
+  SHA256(bytes.data() + 32, bytes.size() - 32, digest);
+  std::memcpy(bytes.data() + 24, digest, 8);
+#endif
+  const std::uint32_t crc = edgegrasp::protocol::crc32c(std::span(bytes).subspan(24));
+  for (std::size_t i = 0; i < 4; ++i) bytes[20 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+  check_and_run(bytes);
+  return 0;
+}
