@@ -7,8 +7,8 @@
 
 namespace edgegrasp::server::detect {
 
-Box decode_box(const std::array<float, 4>& delta, const Box& ref, const std::array<float, 4>& weights,
-               float clip);
+Box decode_box(const std::array<float, 4>& delta, const Box& ref,
+               const std::array<float, 4>& weights, float clip);
 Box clip_box(const Box& b, int height, int width);
 
 }  // namespace edgegrasp::server::detect

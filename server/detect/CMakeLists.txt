@@ -1,0 +1,18 @@
+# The grasp detector's C++ post-processing (anchors, proposals, NMS, ROI Align, grasp decoding)
+# and the rectangle metric; backend-free, so any inference backend feeds it.
+add_library(edgegrasp_detect
+  src/params.cpp
+  src/anchors.cpp
+  src/box_coder.cpp
+  src/nms.cpp
+  src/proposals.cpp
+  src/roi_align.cpp
+  src/grasp_decoder.cpp
+  src/rect_metric.cpp)
+add_library(edgegrasp::detect ALIAS edgegrasp_detect)
+target_include_directories(edgegrasp_detect PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(edgegrasp_detect PUBLIC cxx_std_20)
+target_link_libraries(edgegrasp_detect PRIVATE edgegrasp::warnings)
+
+add_subdirectory(tools)
