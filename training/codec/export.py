@@ -157,8 +157,8 @@ def main(argv=None) -> int:
     codec, info = load_codec(None if args.init_only else args.ckpt, train)
     os.makedirs(args.out, exist_ok=True)
     tab_imgs = table_images(train, 240 if args.quick else 480)
-    test_sets = {"full": test, "320x240": resized(test, (240, 320)),
-                 "210x150": resized(test, (210, 150))}
+    # The edge's resolutions; full-size photos: `evaluate.py --size native`.
+    test_sets = {"320x240": resized(test, (240, 320)), "210x150": resized(test, (210, 150))}
     if args.quick:
         test_sets = {"320x240": resized(test, (240, 320))[:1]}
     points = []

@@ -35,8 +35,8 @@ I/O: section 2).
   so the analytic start is exact). TorchScript (`decoder_<k>.pt`) and ONNX opset 10
   (`decoder_<k>.onnx`, loads in OpenCV 4.6 DNN).
 - Training: loss = bpp + (λ/Δ)·((1 − MS-SSIM) + L1) + adversarial term (DCGAN-like critic, conv +
-  dropout), QAT fake quantization of every encoder tensor; Adam 1e-4 (critic 2e-4), batch 8,
-  128² crops. Command: `nohup nice -n 19 env LD_PRELOAD=libtcmalloc_minimal.so.4 /usr/bin/python3
+  dropout), QAT fake quantization of every encoder tensor; Adam 1e-4 (critic 2e-4), batch 6,
+  96² crops. Command: `nohup nice -n 19 env LD_PRELOAD=libtcmalloc_minimal.so.4 /usr/bin/python3
   -m training.codec.train --resume &` (2 CPU threads, shared machine).
 
 ## Data
