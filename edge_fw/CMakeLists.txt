@@ -39,6 +39,7 @@ add_library(edgegrasp_edge_fw
   model/model_loader.cpp
   model/preprocess.cpp
   model/encoder.cpp
+  model/image_file.cpp
   codec/latent_coder.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
 target_include_directories(edgegrasp_edge_fw PUBLIC
@@ -54,3 +55,6 @@ else()
   target_compile_definitions(edgegrasp_edge_fw PRIVATE EDGEGRASP_EDGE_FW_HAVE_OPENSSL=0)
   message(STATUS "edge_fw: no OpenSSL for this target; the loader checks CRC32C but not model_id")
 endif()
+
+add_executable(edgegrasp-encode tools/encode_main.cpp)
+target_link_libraries(edgegrasp-encode PRIVATE edgegrasp::edge_fw edgegrasp::warnings)

@@ -20,3 +20,14 @@ if(OpenSSL_FOUND)
 endif()
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_image_file_test SOURCES image_file_test.cpp LIBS edgegrasp::edge_fw)
+
+# The encode tool end to end on a golden vector (runs under the emulator in cross builds).
+add_test(NAME EncodeTool.GoldenRawImage_WritesTheGoldenBitstream
+         COMMAND ${CMAKE_COMMAND}
+                 -DTOOL=$<TARGET_FILE:edgegrasp-encode>
+                 -DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}
+                 -DGOLDEN=${PROJECT_SOURCE_DIR}/models/golden
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/encode_tool_out.rans
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/encode_tool_test.cmake)
+set_tests_properties(EncodeTool.GoldenRawImage_WritesTheGoldenBitstream PROPERTIES TIMEOUT 300)
