@@ -149,6 +149,7 @@ def main(argv=None) -> int:
     if not args.ckpt and not args.init_only:
         ap.error("give --ckpt or --init-only")
     torch.set_num_threads(args.threads)
+    torch.manual_seed(0)  # --init-only: the residual branches' first convs are random
     t0 = time.time()
     train = [im for _, im in load_split("train")]
     test = load_split("test")
