@@ -5,6 +5,7 @@
 //       expect-fault:emergency
 // Steps:
 //   up                      bring-up (start) and wait until idle
+//   start                   bring-up without waiting (for bring-ups that must fail)
 //   open:<m> close:<N>      commands built from a fresh observation (now)
 //   stale-open:<m>          a command built from an observation 1 s old: must be refused
 //   stop  reset             quick stop / fault reset (reset waits until idle again)
@@ -125,6 +126,7 @@ class Session {
     const std::string arg = colon == std::string::npos ? "" : step.substr(colon + 1);
     std::printf("ctl: t=%.3f step %s\n", t(), step.c_str());
     std::fflush(stdout);
+    if (verb == "start") return driver_.start() == canopen::Error::kNone;
     if (verb == "up") {
       if (driver_.start() != canopen::Error::kNone) return false;
       return wait("idle", 5.0);

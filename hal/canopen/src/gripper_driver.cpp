@@ -314,6 +314,8 @@ void GripperDriver::raise(Error error, GripperFault fault, uint16_t code, TimePo
   fault_ = fault;
   fault_code_ = code;
   phase_ = Phase::kFault;
+  // A lost or rebooted node is not supervised further until bring-up re-arms the consumer.
+  if (fault == GripperFault::kCommunicationLost) heartbeat_.disarm();
 }
 
 void GripperDriver::send_rpdo(uint16_t controlword, int32_t target) {

@@ -108,6 +108,12 @@ TEST(SocketCanBus, Vcan_OverflowIsCountedNotSilent) {
   CanFrame f;
   uint64_t got = 0;
   while (b->receive(f) == CanResult::kOk) ++got;
+  // The kernel reports drops (SO_RXQ_OVFL) with the next frame queued after them: one more frame
+  // brings the count up to date.
+  ASSERT_EQ(a->send(CanFrame::make(0x101, {})), CanResult::kOk);
+  ++sent;
+  ASSERT_TRUE(b->wait_readable(1000ms));
+  while (b->receive(f) == CanResult::kOk) ++got;
   const CanCounters c = b->counters();
   EXPECT_EQ(got + c.rx_dropped, sent)
       << "every sent frame is either received or counted as dropped";

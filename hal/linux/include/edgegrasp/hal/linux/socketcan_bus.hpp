@@ -2,6 +2,8 @@
 // CanBus on a Linux SocketCAN raw socket (ArduPilot's way): non-blocking, kernel receive
 // timestamps (SO_TIMESTAMP), own-message loopback (CAN_RAW_RECV_OWN_MSGS) to confirm that a frame
 // really went out, EAGAIN/ENOBUFS as "try again", SO_RXQ_OVFL for kernel drops, error frames.
+// The kernel attaches its drop count to the next frame it queues, so rx_dropped catches up with a
+// burst of drops when the following frame is received.
 //
 // Filters run in software on purpose: the kernel's CAN_RAW_FILTER would also hide our own
 // looped-back frames, and transmission could no longer be confirmed. At 1 Mbit/s a bus carries at
