@@ -18,18 +18,21 @@ target_link_libraries(edgegrasp_edge_fw_kernels PRIVATE edgegrasp::warnings)
 # so one binary runs on every CPU of the family and dispatches at run time.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
-    kernels/x86/conv2d.cpp kernels/x86/conv2d_avx2.cpp kernels/x86/conv2d_avx512vnni.cpp)
-  set_source_files_properties(kernels/x86/conv2d_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+    kernels/x86/conv2d.cpp kernels/x86/conv2d_avx2.cpp kernels/x86/conv2d_avx512vnni.cpp
+    kernels/x86/add.cpp kernels/x86/add_avx2.cpp)
+  set_source_files_properties(kernels/x86/conv2d_avx2.cpp kernels/x86/add_avx2.cpp
+    PROPERTIES COMPILE_OPTIONS "-mavx2")
   set_source_files_properties(kernels/x86/conv2d_avx512vnni.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
-    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/conv2d_dotprod.cpp)
+    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/conv2d_dotprod.cpp
+    kernels/neon/add.cpp)
   set_source_files_properties(kernels/neon/conv2d_dotprod.cpp PROPERTIES
     COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
-    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp)
+    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/add.cpp)
 else()
   message(FATAL_ERROR "edge_fw: no optimized kernel family for ${CMAKE_SYSTEM_PROCESSOR}")
 endif()

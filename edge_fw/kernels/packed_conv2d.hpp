@@ -122,18 +122,26 @@ void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std
       for (std::size_t i = 0; i < row; ++i) dst[i] = fill;
       continue;
     }
-    for (std::int32_t x = 0; x < l.padded_w; ++x) {
-      T* px = dst + sz(x) * sz(l.ic_pad);
-      const std::int32_t in_x = x - p.pad_left;
-      if (in_x < 0 || in_x >= p.in_w) {
-        for (std::int32_t c = 0; c < l.ic_pad; ++c) px[c] = fill;
-        continue;
+    const auto fill_pixels = [&](T* px, std::int32_t count) {
+      for (std::size_t i = 0; i < sz(count) * sz(l.ic_pad); ++i) px[i] = fill;
+    };
+    fill_pixels(dst, p.pad_left);
+    T* body = dst + sz(p.pad_left) * sz(l.ic_pad);
+    const std::int8_t* src = in.data() + sz(in_y) * sz(p.in_w) * sz(p.in_ch);
+    if (l.ic_pad == p.in_ch) {
+      // One contiguous run: a plain loop the compiler vectorizes (a copy when T is int8, off 0).
+      const std::size_t n = sz(p.in_w) * sz(p.in_ch);
+      for (std::size_t i = 0; i < n; ++i) body[i] = static_cast<T>(src[i] + input_offset);
+    } else {
+      for (std::int32_t x = 0; x < p.in_w; ++x) {
+        T* px = body + sz(x) * sz(l.ic_pad);
+        const std::int8_t* sp = src + sz(x) * sz(p.in_ch);
+        std::int32_t c = 0;
+        for (; c < p.in_ch; ++c) px[c] = static_cast<T>(sp[c] + input_offset);
+        for (; c < l.ic_pad; ++c) px[c] = fill;
       }
-      const std::int8_t* src = in.data() + (sz(in_y) * sz(p.in_w) + sz(in_x)) * sz(p.in_ch);
-      std::int32_t c = 0;
-      for (; c < p.in_ch; ++c) px[c] = static_cast<T>(src[c] + input_offset);
-      for (; c < l.ic_pad; ++c) px[c] = fill;
     }
+    fill_pixels(body + sz(p.in_w) * sz(l.ic_pad), p.pad_right);
   }
 }
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <new>
 
-#include "edgegrasp/edge_fw/kernels/reference/add.hpp"
+#include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/model/preprocess.hpp"
 
 namespace edgegrasp::edge_fw::model {
@@ -186,8 +186,7 @@ std::span<const std::int8_t> Encoder::encode(std::span<const std::uint8_t> rgb) 
                       {packed_.get() + s.conv.packed_offset, s.conv.packed_size}, tensor(s.conv.in),
                       tensor_mut(s.conv.out), scratch);
     } else {
-      kernels::reference::add(s.add.params, tensor(s.add.in1), tensor(s.add.in2),
-                              tensor_mut(s.add.out));
+      kernels::add(s.add.params, isa_, tensor(s.add.in1), tensor(s.add.in2), tensor_mut(s.add.out));
     }
   }
   return tensor(latent_);

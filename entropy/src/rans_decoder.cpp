@@ -56,9 +56,9 @@ DecodeResult rans_decode(std::span<const std::uint8_t> stream, const CodingTable
     // cum[offset .. offset + n + 1] ascends from 0 to 65 536 with no repeats (f ≥ 1): the symbol
     // is the last entry ≤ slot, found among the first n + 1.
     const std::uint32_t slot = x & 0xFFFFu;
-    const auto first = cum.begin() + ch.offset;
-    const auto last = first + ch.n + 2;
-    const auto k = static_cast<std::size_t>(std::upper_bound(first, last, slot) - cum.begin()) - 1;
+    const std::uint32_t* first = cum.data() + ch.offset;
+    const std::uint32_t* last = first + ch.n + 2;
+    const auto k = static_cast<std::size_t>(std::upper_bound(first, last, slot) - cum.data()) - 1;
     if (!advance(x, cum[k], freq[k], r)) return {Error::kStreamTruncated, i};
     const std::uint32_t index = static_cast<std::uint32_t>(k) - ch.offset;
     if (index < ch.n) {

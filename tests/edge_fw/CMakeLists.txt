@@ -31,3 +31,5 @@ add_test(NAME EncodeTool.GoldenRawImage_WritesTheGoldenBitstream
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/encode_tool_out.rans
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/encode_tool_test.cmake)
 set_tests_properties(EncodeTool.GoldenRawImage_WritesTheGoldenBitstream PROPERTIES TIMEOUT 300)
+edgegrasp_add_test(edge_fw_optimized_add_test SOURCES optimized_add_test.cpp
+                   LIBS edgegrasp::edge_fw_kernels)

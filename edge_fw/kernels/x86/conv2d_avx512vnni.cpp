@@ -1,6 +1,12 @@
 // AVX-512 VNNI CONV2D microkernel. Compiled with -mavx512f -mavx512bw -mavx512vl -mavx512vnni;
 // reached only when CPUID reports all four.
+// GCC 12's own avx512fintrin.h trips -Wuninitialized on _mm512_undefined_* at -O2 (GCC PR105593);
+// the diagnostic is located in the header, so silencing it around the include is enough.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wuninitialized"
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <immintrin.h>
+#pragma GCC diagnostic pop
 
 #include <cstring>
 

@@ -1,0 +1,16 @@
+#pragma once
+// The optimized residual ADD: same results as reference::add, bit for bit. No scratch, no
+// packing; `isa` as for conv2d (any Isa of this target's family works).
+
+#include <cstdint>
+#include <span>
+
+#include "edgegrasp/edge_fw/kernels/add_params.hpp"
+#include "edgegrasp/edge_fw/kernels/kernel_config.hpp"
+
+namespace edgegrasp::edge_fw::kernels {
+
+void add(const AddParams& p, Isa isa, std::span<const std::int8_t> x1,
+         std::span<const std::int8_t> x2, std::span<std::int8_t> out) noexcept;
+
+}  // namespace edgegrasp::edge_fw::kernels

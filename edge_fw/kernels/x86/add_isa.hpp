@@ -1,0 +1,15 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "edgegrasp/edge_fw/kernels/add_params.hpp"
+
+namespace edgegrasp::edge_fw::kernels::x86 {
+
+// Processes the first n rounded down to 8 elements; returns how many it did (the caller runs the
+// reference on the rest). Compiled with -mavx2.
+std::size_t add_avx2(const AddParams& p, const std::int8_t* x1, const std::int8_t* x2,
+                     std::int8_t* out, std::size_t n) noexcept;
+
+}  // namespace edgegrasp::edge_fw::kernels::x86
