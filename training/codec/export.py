@@ -36,6 +36,9 @@ from .photos import load_split
 from .train import DEFAULT_DELTAS, Codec, Crops, build
 
 
+GOLDEN_CROPS = 2  # the two smallest crops keep the trained golden set small
+
+
 def load_codec(ckpt: str | None, train_images) -> tuple[Codec, dict]:
     if ckpt:
         ck = torch.load(ckpt, map_location="cpu")
@@ -189,7 +192,8 @@ def main(argv=None) -> int:
         if args.golden and k == 0:
             from . import golden
             imgs = golden.load_crops()
-            files = golden.build(data, {n: imgs[n] for n in list(imgs)[:2]})
+            files = golden.build(data, {n: imgs[n] for n in list(imgs)[:GOLDEN_CROPS]})
+            files["fixed_point.txt"] = ("\n".join(golden.fixed_point_cases()) + "\n").encode()
             os.makedirs(args.golden, exist_ok=True)
             files[f"encoder_{k}.egm"] = data
             for n, b in files.items():

@@ -143,13 +143,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--model", help="an existing .egm file (default: build the random model)")
     ap.add_argument("--model-name", default="random_model.egm")
     ap.add_argument("--check", action="store_true", help="compare with --out instead of writing")
+    ap.add_argument("--first", type=int, default=len(CROPS), help="use only the first N crops")
     args = ap.parse_args(argv)
     if args.model:
         model_bytes = open(args.model, "rb").read()
     else:
         model_bytes = write_model(random_model())
     files = {args.model_name: model_bytes} if not args.model else {}
-    files.update(build(model_bytes, load_crops()))
+    crops = load_crops()
+    files.update(build(model_bytes, {n: crops[n] for n in list(crops)[:args.first]}))
     files["fixed_point.txt"] = ("\n".join(fixed_point_cases()) + "\n").encode()
     if args.check:
         bad = [n for n, b in files.items()

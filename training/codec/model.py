@@ -130,10 +130,12 @@ class Decoder(nn.Module):
         super().__init__()
         self.register_buffer("delta", torch.tensor(1.0))
         self.inp = nn.Conv2d(latent_channels, width, 1)
-        self.res1 = Residual(width, width)
+        # Widths keep each decoder file near 0.56 MB (≈ 140 k float32 parameters): the shipped set
+        # holds 4 operating points × (TorchScript + ONNX), and OpenCV 4.6 cannot read fp16 ONNX.
+        self.res1 = Residual(width, 32)
         self.up1 = nn.ConvTranspose2d(width, 48, 2, 2)
-        self.res2 = Residual(48, 96)
-        self.res3 = Residual(48, 96)
+        self.res2 = Residual(48, 48)
+        self.res3 = Residual(48, 48)
         self.up2 = nn.ConvTranspose2d(48, 3, 4, 4)
         self.post = Residual(3, 32)
         self.delta_folded = False
