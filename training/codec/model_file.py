@@ -36,8 +36,8 @@ TAG_ENTROPY = b"ENTR"
 _HEADER = struct.Struct("<8sIIII8sHHHHBBHHH")
 _SECTION = struct.Struct("<4sI")
 _TENSOR = struct.Struct("<IifI")
-_CONV_FIXED = struct.Struct("<II4B4BHHB3xiifI")
-_ADD = struct.Struct("<IIIB3xiif8i")
+_CONV_FIXED = struct.Struct("<II4B4BHHB3siifI")
+_ADD = struct.Struct("<IIIB3siif8i")
 assert _HEADER.size == HEADER_SIZE and _CONV_FIXED.size == 40 and _ADD.size == 60
 
 
@@ -159,14 +159,14 @@ def write_model(model: ModelFile, validate: bool = True) -> bytes:
             payload = _CONV_FIXED.pack(op.in_tensor, op.out_tensor, op.k_h, op.k_w, op.stride_h,
                                        op.stride_w, op.pad_top, op.pad_bottom, op.pad_left,
                                        op.pad_right, op.in_ch, op.out_ch, op.activation,
-                                       op.act_min, op.act_max, op.leaky_alpha, 0)
+                                       bytes(3), op.act_min, op.act_max, op.leaky_alpha, 0)
             payload += w + _i32_array(op.bias) + _i32_array(op.multiplier) + _i32_array(op.shift)
             if op.activation == ACT_LEAKY_RELU:
                 payload += _i32_array(op.neg_multiplier) + _i32_array(op.neg_shift)
             body += _section(TAG_CONV, payload)
         else:
             body += _section(TAG_ADD, _ADD.pack(
-                op.in1_tensor, op.in2_tensor, op.out_tensor, op.activation, op.act_min,
+                op.in1_tensor, op.in2_tensor, op.out_tensor, op.activation, bytes(3), op.act_min,
                 op.act_max, op.leaky_alpha, op.m1, op.s1, op.m2, op.s2, op.m_out, op.s_out,
                 op.neg_m_out, op.neg_s_out))
     ent = bytearray()
@@ -302,8 +302,9 @@ def read_model(data: bytes) -> ModelFile:
         tag, r = section((TAG_CONV, TAG_ADD), 1 + i)
         w = f"op {i} ({tag.decode().strip()})"
         if tag == TAG_CONV:
-            (in_t, out_t, k_h, k_w, s_h, s_w, pt, pb, pl, pr, in_ch, out_ch, act, amin, amax,
+            (in_t, out_t, k_h, k_w, s_h, s_w, pt, pb, pl, pr, in_ch, out_ch, act, res3, amin, amax,
              alpha, res) = _CONV_FIXED.unpack(r.take(40, "conv fields"))
+            _check(res3 == bytes(3), w, "reserved bytes after activation not 0")
             tin = use(in_t, w, "in_tensor")
             tout = produce(out_t, w)
             _check(1 <= k_h <= MAX_KERNEL and 1 <= k_w <= MAX_KERNEL, w, "kernel size out of range")
@@ -338,8 +339,9 @@ def read_model(data: bytes) -> ModelFile:
                               None if neg_shift is None else neg_shift.astype(np.int32)))
         else:
             _check(r.end - r.pos == 60, w, "payload_size != 60")
-            (in1, in2, out_t, act, amin, amax, alpha, m1, s1, m2, s2, mo, so, nmo,
+            (in1, in2, out_t, act, res3, amin, amax, alpha, m1, s1, m2, s2, mo, so, nmo,
              nso) = _ADD.unpack(r.take(60, "add fields"))
+            _check(res3 == bytes(3), w, "reserved bytes after activation not 0")
             t1 = use(in1, w, "in1_tensor")
             t2 = use(in2, w, "in2_tensor")
             tout = produce(out_t, w)

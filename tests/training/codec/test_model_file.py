@@ -143,3 +143,11 @@ def test_nonzero_padding_and_section_tags_are_refused():
     data[48:52] = b"XXXX"
     with pytest.raises(ModelFormatError, match="tag"):
         read_model(refit(data))
+
+
+def test_reserved_bytes_must_be_zero():
+    data = bytearray(write_model(tiny_model()))
+    conv_payload = 48 + 16 * 4 + 8 + 8  # header, TNSR section (4 tensors), CONV section header
+    data[conv_payload + 21] = 1
+    with pytest.raises(ModelFormatError, match="reserved"):
+        read_model(refit(data))
