@@ -30,8 +30,8 @@
 #include <thread>
 #include <vector>
 
+#include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
-#include "edgegrasp/edge_fw/kernels/reference/add.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "vnni_peak.hpp"
@@ -340,7 +340,7 @@ void per_layer_table() {
       const auto& a = std::get<model::AddOp>(g_model->ops[i]);
       const model::TensorShape sh = plan->tensor_shape(a.in1_tensor);
       std::vector<std::int8_t> x1(sh.elements(), 1), x2(sh.elements(), 2), out(sh.elements());
-      ours = best_of(15, [&] { kernels::reference::add(a.params, x1, x2, out); });
+      ours = best_of(15, [&] { kernels::add(a.params, isa, x1, x2, out); });
       std::snprintf(desc, sizeof desc, "add %d @%dx%d", sh.c, sh.w, sh.h);
     }
     const double xnn = best_of(15, [&] { x.run_op(i); });

@@ -14,20 +14,47 @@
 namespace edgegrasp::bench {
 
 double vnni_peak_gmacs() noexcept {
-  __m512i acc[16];
-  for (int i = 0; i < 16; ++i) acc[i] = _mm512_set1_epi32(i);
+  // Sixteen named accumulators stay in registers (an array was spilled to the stack, which made
+  // the loop store-forwarding bound); the empty asm keeps the compiler from folding the chains.
+  __m512i c0 = _mm512_set1_epi32(0), c1 = c0, c2 = c0, c3 = c0, c4 = c0, c5 = c0, c6 = c0, c7 = c0;
+  __m512i c8 = c0, c9 = c0, c10 = c0, c11 = c0, c12 = c0, c13 = c0, c14 = c0, c15 = c0;
   const __m512i a = _mm512_set1_epi32(0x01010101);
   const __m512i b = _mm512_set1_epi32(0x02020202);
-  constexpr long kIters = 2'000'000;
+  constexpr long kIters = 4'000'000;
   timespec t0{}, t1{};
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t0);
   for (long it = 0; it < kIters; ++it) {
-    for (int i = 0; i < 16; ++i) acc[i] = _mm512_dpbusd_epi32(acc[i], a, b);
-    __asm__ volatile("" : "+v"(acc[0]), "+v"(acc[5]), "+v"(acc[10]), "+v"(acc[15]));
+    c0 = _mm512_dpbusd_epi32(c0, a, b);
+    c1 = _mm512_dpbusd_epi32(c1, a, b);
+    c2 = _mm512_dpbusd_epi32(c2, a, b);
+    c3 = _mm512_dpbusd_epi32(c3, a, b);
+    c4 = _mm512_dpbusd_epi32(c4, a, b);
+    c5 = _mm512_dpbusd_epi32(c5, a, b);
+    c6 = _mm512_dpbusd_epi32(c6, a, b);
+    c7 = _mm512_dpbusd_epi32(c7, a, b);
+    c8 = _mm512_dpbusd_epi32(c8, a, b);
+    c9 = _mm512_dpbusd_epi32(c9, a, b);
+    c10 = _mm512_dpbusd_epi32(c10, a, b);
+    c11 = _mm512_dpbusd_epi32(c11, a, b);
+    c12 = _mm512_dpbusd_epi32(c12, a, b);
+    c13 = _mm512_dpbusd_epi32(c13, a, b);
+    c14 = _mm512_dpbusd_epi32(c14, a, b);
+    c15 = _mm512_dpbusd_epi32(c15, a, b);
+    __asm__ volatile(""
+                     : "+v"(c0), "+v"(c1), "+v"(c2), "+v"(c3), "+v"(c4), "+v"(c5), "+v"(c6),
+                       "+v"(c7));
+    __asm__ volatile(""
+                     : "+v"(c8), "+v"(c9), "+v"(c10), "+v"(c11), "+v"(c12), "+v"(c13), "+v"(c14),
+                       "+v"(c15));
   }
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t1);
-  __m512i sum = acc[0];
-  for (int i = 1; i < 16; ++i) sum = _mm512_add_epi32(sum, acc[i]);
+  __m512i sum =
+      _mm512_add_epi32(_mm512_add_epi32(_mm512_add_epi32(c0, c1), _mm512_add_epi32(c2, c3)),
+                       _mm512_add_epi32(_mm512_add_epi32(c4, c5), _mm512_add_epi32(c6, c7)));
+  sum = _mm512_add_epi32(
+      sum,
+      _mm512_add_epi32(_mm512_add_epi32(_mm512_add_epi32(c8, c9), _mm512_add_epi32(c10, c11)),
+                       _mm512_add_epi32(_mm512_add_epi32(c12, c13), _mm512_add_epi32(c14, c15))));
   volatile int sink = _mm512_reduce_add_epi32(sum);
   (void)sink;
   const double s = static_cast<double>(t1.tv_sec - t0.tv_sec) +
