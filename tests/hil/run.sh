@@ -45,7 +45,7 @@ if [ "${HIL_NO_BUILD:-0}" != 1 ]; then
 fi
 declare -A BINS
 for t in "${TARGETS[@]}"; do
-  f=$(find "$BUILD" -type f -name "$t" -perm -u+x -not -path '*/CMakeFiles/*' | head -1)
+  f=$(find "$BUILD" -type f -name "$t" -perm -u+x -not -path '*/CMakeFiles/*' -not -path "$OUT/*" | head -1)
   [ -n "$f" ] || die "$t not found in $BUILD"
   readelf -h "$f" | grep -q "Machine:.*$MACHINE" || die "$f is not an $ARCH binary (wrong build dir?)"
   BINS[$t]=$f
