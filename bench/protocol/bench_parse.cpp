@@ -87,8 +87,8 @@ void BM_Parse(benchmark::State& state) {
     }
   }
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(stream.size()));
-  state.counters["messages"] = benchmark::Counter(static_cast<double>(messages),
-                                                  benchmark::Counter::kIsRate);
+  state.counters["messages"] =
+      benchmark::Counter(static_cast<double>(messages), benchmark::Counter::kIsRate);
 }
 
 // 0 = control messages; else latent FRAME payload bytes (1.2 KB ~ 0.13 bpp at 320x240).
@@ -99,7 +99,8 @@ BENCHMARK(BM_Parse)->Arg(0)->Arg(1200)->Arg(16384)->Arg(262144);
 
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
-  edgegrasp::bench::RatioReporter reporter({std::pair<std::string, std::string>{"BM_Parse", "BM_Memcpy"}});
+  edgegrasp::bench::RatioReporter reporter(
+      {std::pair<std::string, std::string>{"BM_Parse", "BM_Memcpy"}});
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
   return 0;

@@ -20,7 +20,7 @@ class Writer {
   explicit Writer(std::vector<std::uint8_t>& out) : out_(out) {}
 
   template <typename T>
-    requires std::is_arithmetic_v<T>
+  requires std::is_arithmetic_v<T>
   void put(T v) {
     const auto at = out_.size();
     out_.resize(at + sizeof(T));
@@ -47,8 +47,7 @@ class Reader {
   explicit Reader(std::span<const std::uint8_t> in) : in_(in) {}
 
   template <typename T>
-    requires std::is_arithmetic_v<T>
-  T get() {
+  requires std::is_arithmetic_v<T> T get() {
     T v{};
     if (!take(sizeof(T))) return v;
     std::memcpy(&v, in_.data() + pos_ - sizeof(T), sizeof(T));

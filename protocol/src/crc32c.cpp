@@ -54,7 +54,7 @@ std::uint32_t update_portable(std::uint32_t crc, const std::uint8_t* p, std::siz
 
 #if defined(__x86_64__)
 __attribute__((target("sse4.2"))) std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p,
-                                                           std::size_t n) {
+                                                          std::size_t n) {
   std::uint64_t c = crc;
   while (n >= 8) {
     std::uint64_t v = 0;
@@ -67,7 +67,9 @@ __attribute__((target("sse4.2"))) std::uint32_t update_hw(std::uint32_t crc, con
   while (n-- > 0) c32 = _mm_crc32_u8(c32, *p++);
   return c32;
 }
-bool has_hw() { return __builtin_cpu_supports("sse4.2"); }
+bool has_hw() {
+  return __builtin_cpu_supports("sse4.2");
+}
 #elif defined(__aarch64__)
 __attribute__((target("+crc"))) std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p,
                                                         std::size_t n) {
@@ -81,12 +83,16 @@ __attribute__((target("+crc"))) std::uint32_t update_hw(std::uint32_t crc, const
   while (n-- > 0) crc = __crc32cb(crc, *p++);
   return crc;
 }
-bool has_hw() { return (getauxval(AT_HWCAP) & HWCAP_CRC32) != 0; }
+bool has_hw() {
+  return (getauxval(AT_HWCAP) & HWCAP_CRC32) != 0;
+}
 #else
 std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
   return update_portable(crc, p, n);
 }
-bool has_hw() { return false; }
+bool has_hw() {
+  return false;
+}
 #endif
 
 using UpdateFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*, std::size_t);
@@ -98,7 +104,9 @@ std::uint32_t crc32c(std::span<const std::uint8_t> data, std::uint32_t previous)
   return ~kUpdate(~previous, data.data(), data.size());
 }
 
-std::uint32_t crc32c(std::span<const std::uint8_t> data) { return crc32c(data, 0); }
+std::uint32_t crc32c(std::span<const std::uint8_t> data) {
+  return crc32c(data, 0);
+}
 
 std::uint32_t crc32c_portable(std::span<const std::uint8_t> data, std::uint32_t previous) {
   return ~update_portable(~previous, data.data(), data.size());

@@ -37,7 +37,8 @@ ParseEvent Parser::next(std::span<const std::uint8_t>& in) {
   while (!in.empty()) {
     if (state_ == State::kHeader) {
       const std::size_t take = std::min(kHeaderSize - header_fill_, in.size());
-      std::copy_n(in.begin(), take, header_bytes_.begin() + static_cast<std::ptrdiff_t>(header_fill_));
+      std::copy_n(in.begin(), take,
+                  header_bytes_.begin() + static_cast<std::ptrdiff_t>(header_fill_));
       header_fill_ += take;
       in = in.subspan(take);
       if (header_fill_ < kHeaderSize) break;

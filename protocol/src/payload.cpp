@@ -13,7 +13,9 @@ namespace {
 using detail::Reader;
 using detail::Writer;
 
-FieldCheck bad(std::string detail) { return {ErrorCode::kBadField, std::move(detail)}; }
+FieldCheck bad(std::string detail) {
+  return {ErrorCode::kBadField, std::move(detail)};
+}
 
 bool valid_device_id(const std::string& id) {
   if (id.empty() || id.size() > kMaxDeviceIdLength) return false;
@@ -23,7 +25,9 @@ bool valid_device_id(const std::string& id) {
   });
 }
 
-bool finite(float v) { return std::isfinite(v); }
+bool finite(float v) {
+  return std::isfinite(v);
+}
 
 constexpr std::uint32_t kKnownSchemes =
     scheme_bit(Scheme::kLatent) | scheme_bit(Scheme::kJpeg) | scheme_bit(Scheme::kRaw);
@@ -102,8 +106,12 @@ FieldCheck check(const Grasps& m) {
   return {};
 }
 
-FieldCheck check(const Ping&) { return {}; }
-FieldCheck check(const Pong&) { return {}; }
+FieldCheck check(const Ping&) {
+  return {};
+}
+FieldCheck check(const Pong&) {
+  return {};
+}
 
 FieldCheck check(const Error& m) {
   if (!is_known(static_cast<std::uint16_t>(m.code)) || m.code == ErrorCode::kOk) {
@@ -165,7 +173,9 @@ void put(Writer& w, const Grasps& m) {
     w.put(std::uint16_t{0});
   }
 }
-void put(Writer& w, const Ping& m) { w.put(m.sent_us); }
+void put(Writer& w, const Ping& m) {
+  w.put(m.sent_us);
+}
 void put(Writer& w, const Pong& m) {
   w.put(m.echo_us);
   w.put(m.server_us);
@@ -174,7 +184,9 @@ void put(Writer& w, const Error& m) {
   w.put(static_cast<std::uint16_t>(m.code));
   w.str16(m.text);
 }
-void put(Writer& w, const Bye& m) { w.put(static_cast<std::uint16_t>(m.reason)); }
+void put(Writer& w, const Bye& m) {
+  w.put(static_cast<std::uint16_t>(m.reason));
+}
 
 // ---- reading ----
 // Each returns false when a reserved field is non-zero or the payload is short; the caller turns
@@ -279,14 +291,22 @@ void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
 
 FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
   switch (type) {
-    case MessageType::kHello: return read_as<Hello>(payload, out);
-    case MessageType::kHelloAck: return read_as<HelloAck>(payload, out);
-    case MessageType::kFrame: return read_as<Frame>(payload, out);
-    case MessageType::kGrasps: return read_as<Grasps>(payload, out);
-    case MessageType::kPing: return read_as<Ping>(payload, out);
-    case MessageType::kPong: return read_as<Pong>(payload, out);
-    case MessageType::kError: return read_as<Error>(payload, out);
-    case MessageType::kBye: return read_as<Bye>(payload, out);
+    case MessageType::kHello:
+      return read_as<Hello>(payload, out);
+    case MessageType::kHelloAck:
+      return read_as<HelloAck>(payload, out);
+    case MessageType::kFrame:
+      return read_as<Frame>(payload, out);
+    case MessageType::kGrasps:
+      return read_as<Grasps>(payload, out);
+    case MessageType::kPing:
+      return read_as<Ping>(payload, out);
+    case MessageType::kPong:
+      return read_as<Pong>(payload, out);
+    case MessageType::kError:
+      return read_as<Error>(payload, out);
+    case MessageType::kBye:
+      return read_as<Bye>(payload, out);
   }
   return {ErrorCode::kBadType, "unknown message type"};
 }

@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       ++got;
     }
   }
-  std::printf("%zu of %zu messages back identical over %zu chunks (seed %u)\n", got,
-              session.size(), chunks, seed);
+  std::printf("%zu of %zu messages back identical over %zu chunks (seed %u)\n", got, session.size(),
+              chunks, seed);
   return got == session.size() ? 0 : 1;
 }

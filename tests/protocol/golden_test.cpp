@@ -38,9 +38,9 @@ TEST(ProtocolGolden, HeaderLayout_IsLittleEndianWithMagicFirst) {
   ASSERT_EQ(bytes.size(), 24u + 8u);
   EXPECT_EQ(bytes[0], 'E');
   EXPECT_EQ(bytes[3], 'P');
-  EXPECT_EQ(bytes[4], 1);     // framing version
-  EXPECT_EQ(bytes[5], 5);     // PING
-  EXPECT_EQ(bytes[8], 7);     // seq 7, low byte first
-  EXPECT_EQ(bytes[12], 8);    // payload length 8
-  EXPECT_EQ(bytes[24], 42);   // sent_us = 42, low byte first
+  EXPECT_EQ(bytes[4], 1);    // framing version
+  EXPECT_EQ(bytes[5], 5);    // PING
+  EXPECT_EQ(bytes[8], 7);    // seq 7, low byte first
+  EXPECT_EQ(bytes[12], 8);   // payload length 8
+  EXPECT_EQ(bytes[24], 42);  // sent_us = 42, low byte first
 }

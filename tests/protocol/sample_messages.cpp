@@ -130,14 +130,16 @@ Envelope random_message(std::mt19937& rng, std::uint32_t seq) {
       }
       return {seq, m};
     }
-    case 5: return {seq, Ping{uniform<std::uint64_t>(rng, 0, 1ll << 62)}};
+    case 5:
+      return {seq, Ping{uniform<std::uint64_t>(rng, 0, 1ll << 62)}};
     case 6:
       return {seq, Pong{uniform<std::uint64_t>(rng, 0, 1ll << 62),
                         uniform<std::uint64_t>(rng, 0, 1ll << 62)}};
     case 7:
       return {seq, Error{static_cast<ErrorCode>(uniform<std::uint16_t>(rng, 1, 16)),
                          random_text(rng, 1024)}};
-    default: return {seq, Bye{static_cast<ErrorCode>(uniform<std::uint16_t>(rng, 0, 16))}};
+    default:
+      return {seq, Bye{static_cast<ErrorCode>(uniform<std::uint16_t>(rng, 0, 16))}};
   }
 }
 

@@ -9,7 +9,7 @@ namespace edgegrasp::protocol {
 // Absolute ceilings of protocol v1; a receiver's configured limits may only be lower.
 inline constexpr std::uint32_t kMaxPayloadCeiling = 16u * 1024u * 1024u;  // 16 MiB
 inline constexpr std::size_t kMaxDeviceIdLength = 64;
-inline constexpr std::size_t kMaxReasonLength = 256;    // HELLO_ACK.reason
+inline constexpr std::size_t kMaxReasonLength = 256;      // HELLO_ACK.reason
 inline constexpr std::size_t kMaxErrorTextLength = 1024;  // ERROR.text
 inline constexpr std::size_t kMaxGrasps = 1024;           // GRASPS.count
 inline constexpr std::uint16_t kMaxTensorDim = 8192;      // every FRAME shape and image dimension

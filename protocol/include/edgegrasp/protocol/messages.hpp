@@ -32,25 +32,27 @@ enum class Scheme : std::uint8_t {
 };
 
 // Bit (1 << scheme) of HELLO.schemes.
-constexpr std::uint32_t scheme_bit(Scheme s) { return 1u << static_cast<unsigned>(s); }
+constexpr std::uint32_t scheme_bit(Scheme s) {
+  return 1u << static_cast<unsigned>(s);
+}
 
 struct Hello {
   std::uint16_t version_min = kProtocolVersion;
   std::uint16_t version_max = kProtocolVersion;
-  std::string device_id;        // 1..64 chars of [A-Za-z0-9._-]; must match the client certificate
-  std::uint64_t model_id = 0;   // the edge model file's id; 0 = no latent model
-  std::uint32_t schemes = 0;    // OR of scheme_bit(); at least one
+  std::string device_id;       // 1..64 chars of [A-Za-z0-9._-]; must match the client certificate
+  std::uint64_t model_id = 0;  // the edge model file's id; 0 = no latent model
+  std::uint32_t schemes = 0;   // OR of scheme_bit(); at least one
   std::uint16_t latent_channels = 0;  // codec shape; all 0 when schemes lacks LATENT
   std::uint16_t downsample = 0;
   friend bool operator==(const Hello&, const Hello&) = default;
 };
 
 struct HelloAck {
-  ErrorCode status = ErrorCode::kOk;  // kOk = accepted; else the refusal's reason
+  ErrorCode status = ErrorCode::kOk;         // kOk = accepted; else the refusal's reason
   std::uint16_t version = kProtocolVersion;  // the negotiated version (0 when refused)
-  std::uint32_t max_payload = 0;     // the server's payload limit in bytes
-  std::uint32_t idle_timeout_ms = 0;  // the server closes a session silent for this long
-  std::string reason;                 // human-readable, at most 256 bytes
+  std::uint32_t max_payload = 0;             // the server's payload limit in bytes
+  std::uint32_t idle_timeout_ms = 0;         // the server closes a session silent for this long
+  std::string reason;                        // human-readable, at most 256 bytes
   friend bool operator==(const HelloAck&, const HelloAck&) = default;
 };
 
@@ -60,7 +62,7 @@ struct Frame {
   // LATENT: latent channels, rows, columns. RAW: 3, image_h, image_w. JPEG: 3, image_h, image_w.
   std::uint16_t channels = 0, height = 0, width = 0;
   std::uint16_t image_height = 0, image_width = 0;  // the captured image (the crop after decoding)
-  float scale = 0.0f;         // LATENT: the quantization step Delta; else 1/255
+  float scale = 0.0f;           // LATENT: the quantization step Delta; else 1/255
   std::int32_t zero_point = 0;  // LATENT: 0; RAW: 0; JPEG: 0
   std::vector<std::uint8_t> data;
   friend bool operator==(const Frame&, const Frame&) = default;
@@ -69,7 +71,7 @@ struct Frame {
 struct Grasps {
   std::uint32_t frame_seq = 0;  // the seq of the FRAME these grasps answer
   std::uint32_t queue_us = 0, decode_us = 0, detect_us = 0;  // server-side times
-  std::vector<Grasp> grasps;    // best first
+  std::vector<Grasp> grasps;                                 // best first
   friend bool operator==(const Grasps&, const Grasps&) = default;
 };
 
