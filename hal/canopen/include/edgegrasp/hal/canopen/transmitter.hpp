@@ -22,7 +22,6 @@ class Transmitter {
   CanBus& bus_;
   std::size_t max_;
   std::deque<CanFrame> backlog_;
-  bool down_ = false;
 };
 
 }  // namespace edgegrasp::hal::canopen
