@@ -22,11 +22,13 @@ edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIB
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_image_file_test SOURCES image_file_test.cpp LIBS edgegrasp::edge_fw)
 
-# The encode tool end to end on a golden vector (runs under the emulator in cross builds).
+# The encode tool end to end on a golden vector (runs under the emulator in cross builds; the
+# emulator's argument list travels '|'-separated, since add_test would split a ';' list).
+string(REPLACE ";" "|" edgegrasp_emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
 add_test(NAME EncodeTool.GoldenRawImage_WritesTheGoldenBitstream
          COMMAND ${CMAKE_COMMAND}
                  -DTOOL=$<TARGET_FILE:edgegrasp-encode>
-                 -DEMULATOR=${CMAKE_CROSSCOMPILING_EMULATOR}
+                 -DEMULATOR=${edgegrasp_emulator}
                  -DGOLDEN=${PROJECT_SOURCE_DIR}/models/golden
                  -DOUT=${CMAKE_CURRENT_BINARY_DIR}/encode_tool_out.rans
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/encode_tool_test.cmake)

@@ -1,7 +1,6 @@
 # Runs edgegrasp-encode on models/golden/small_48x64.rgb and compares with the golden stream.
 file(REMOVE "${OUT}")
-string(REPLACE ";" " " emu "${EMULATOR}")
-separate_arguments(emu_list UNIX_COMMAND "${emu}")
+string(REPLACE "|" ";" emu_list "${EMULATOR}")
 execute_process(COMMAND ${emu_list} "${TOOL}" "${GOLDEN}/random_model.egm"
                         "${GOLDEN}/small_48x64.rgb" "${OUT}" --raw 48 64
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
