@@ -5,6 +5,10 @@ edgegrasp_add_test(detect_rect_metric_test SOURCES rect_metric_test.cpp LIBS edg
 edgegrasp_add_test(detect_golden_test SOURCES golden_test.cpp LIBS edgegrasp::detect)
 
 if(TARGET edgegrasp_detect_tools)
+  # Imported targets are directory-scoped: the tools library's LibTorch/OpenCV link names need
+  # them here too.
+  find_package(Torch REQUIRED)
+  find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
   # LibTorch end to end: the exported TorchScript graphs + C++ post-processing on a golden image.
   edgegrasp_add_test(detect_torch_test SOURCES torch_detector_test.cpp LIBS edgegrasp_detect_tools)
   edgegrasp_add_test(detect_dataset_test SOURCES grasp_dataset_test.cpp LIBS edgegrasp_detect_tools)
