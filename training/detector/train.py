@@ -51,9 +51,20 @@ def targets_of(sample, cfg: DetectorConfig):
                 labels=torch.from_numpy(1 + G.angle_to_bin(g[:, 4], cfg.num_angle_bins)).long())
 
 
+def compact_optimizer_state(state: dict) -> dict:
+    """Adam moments as bfloat16 (half the bytes of the committed checkpoint); load_state_dict
+    casts them back to the parameters' float32."""
+    out = dict(state)
+    out["state"] = {k: {n: (t.to(torch.bfloat16) if torch.is_tensor(t) and t.is_floating_point()
+                            and t.numel() > 1 else t) for n, t in v.items()}
+                    for k, v in state["state"].items()}
+    return out
+
+
 def save_checkpoint(path: pathlib.Path, model, opt, step, train_seconds, history):
     tmp = path.with_suffix(".tmp")
-    torch.save(dict(model=model.state_dict(), optimizer=opt.state_dict(), step=step,
+    opt_state = opt if isinstance(opt, dict) else compact_optimizer_state(opt.state_dict())
+    torch.save(dict(model=model.state_dict(), optimizer=opt_state, step=step,
                     train_seconds=train_seconds, config=json.loads(model.cfg.to_json()),
                     history=history), tmp)
     tmp.replace(path)
