@@ -41,7 +41,7 @@ double chord(const s::SceneObject& obj, s::Vec2 p, s::Vec2 d) {
   return hi > lo ? hi - lo : 0.0;
 }
 
-constexpr int kScenes = 30;
+constexpr int kScenes = 12;  // ~1 s each without sanitizers; the dev preset is ~10x slower
 
 }  // namespace
 

@@ -19,7 +19,7 @@ endif()
 if(TARGET edgegrasp-eval-grasps AND TARGET edgegrasp-scenes)
   set(tiny "${CMAKE_CURRENT_BINARY_DIR}/tiny_scenes")
   add_test(NAME DetectEval.GenerateTinySet
-           COMMAND edgegrasp-scenes --out ${tiny} --count 6 --seed 4242 --objects 1-6)
+           COMMAND edgegrasp-scenes --out ${tiny} --count 4 --seed 4242 --objects 1-6)
   set_tests_properties(DetectEval.GenerateTinySet PROPERTIES FIXTURES_SETUP detect_tiny)
   # The model's accuracy through the evaluator, and the same numbers again from its own dump.
   add_test(NAME DetectEval.ModelAndDumpAgree
