@@ -34,3 +34,12 @@ def test_detect_outputs_are_consistent():
     assert len(out["grasps"]) <= cfg.max_grasps
     assert torch.all((out["classes"] >= 1) & (out["classes"] <= cfg.num_angle_bins))
     assert torch.all(out["scores"][:-1] >= out["scores"][1:])
+
+
+def test_resnet50_option_builds_the_paper_backbone():
+    cfg = DetectorConfig(backbone="resnet50")
+    model = GraspDetector(cfg).eval()
+    with torch.no_grad():
+        features, logits, deltas = model.backbone_rpn(torch.rand(1, 3, 64, 96))
+    assert features.shape == (1, 1024, 4, 6)
+    assert logits.shape == (1, cfg.num_anchors, 4, 6) and deltas.shape == (1, 4 * cfg.num_anchors, 4, 6)
