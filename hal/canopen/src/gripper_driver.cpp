@@ -187,7 +187,8 @@ void GripperDriver::handle_tpdo(uint16_t sw, int32_t position, TimePoint now) {
   }
   if (state == State::kFault || state == State::kFaultReactionActive) {
     if (phase_ == Phase::kEnabling && fault_reset_pending_) return;  // reset not yet effective
-    raise(Error::kDriveFault, GripperFault::kDrive, 0, now, false);
+    // The drive has already removed power; the quick stop keeps it from re-enabling on its own.
+    raise(Error::kDriveFault, GripperFault::kDrive, 0, now, true);
     if (sdo_.status() != SdoClient::Status::kBusy &&
         sdo_.upload(cia402::kErrorCode, 0, now) == Error::kNone) {
       phase_ = Phase::kFaultReading;

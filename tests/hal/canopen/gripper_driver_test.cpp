@@ -307,7 +307,7 @@ TEST_F(GripperDriverTest, DriveFault_ReadsErrorCodeThenResetReenables) {
   bring_up();
   od[0x603F] = 0x8611;
   send("18A#080210270000");  // Fault
-  EXPECT_EQ(exchange(), Frames{"60A#403F600000000000"});
+  EXPECT_EQ(exchange(), (Frames{"20A#020010270000", "60A#403F600000000000"}));
   GripperState s = driver->state();
   EXPECT_EQ(s.mode, GripperMode::kFault);
   EXPECT_EQ(s.fault, GripperFault::kDrive);

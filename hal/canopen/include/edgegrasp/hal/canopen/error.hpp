@@ -19,7 +19,7 @@ enum class Error : uint8_t {
   kHeartbeatLost,     ///< no heartbeat within the consumer time; quick stop sent
   kNodeStateChanged,  ///< the node left OPERATIONAL (reset, stopped, pre-operational)
   kEmergency,         ///< an EMCY with a non-zero error code arrived; quick stop sent
-  kDriveFault,        ///< the statusword reports Fault; 0x603F is read into the fault code
+  kDriveFault,        ///< the statusword reports Fault; quick stop sent, 0x603F read as the code
   kDriveDisabled,     ///< the drive left Operation enabled without a fault (e.g. another master)
   kBusError,          ///< the CAN interface is down, a TX queue overflowed or bus-off was seen
   kStaleCommand,      ///< refused: the command's observation is older than max_command_age
