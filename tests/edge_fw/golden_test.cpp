@@ -1,10 +1,16 @@
-// The golden vectors: image → int8 latent → bitstream, bit for bit, on every Isa of this target.
+// The golden vectors: image → int8 latent → bitstream, bit for bit, on every Isa of this target,
+// for both golden sets: models/golden/ (random weights, four sizes, narrow tables with escapes)
+// and models/golden/trained/ (the shipped operating point 0). The lists come from each set's
+// vectors.json, so a regenerated set is followed without editing the test.
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/kernels/requantize.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "golden_files.hpp"
@@ -12,13 +18,22 @@
 namespace edgegrasp::edge_fw {
 namespace {
 
-using test::golden_dir;
 using test::read_file;
 
-model::ModelFile load_golden_model() {
-  const auto bytes = read_file(golden_dir() + "random_model.egm");
+struct GoldenSet {
+  const char* subdir;  // under models/golden/
+  const char* model;
+};
+constexpr GoldenSet kSets[] = {{"", "random_model.egm"}, {"trained/", "encoder_0.egm"}};
+
+std::string dir_of(const GoldenSet& g) {
+  return test::golden_dir() + g.subdir;
+}
+
+model::ModelFile load(const GoldenSet& g) {
+  const auto bytes = read_file(dir_of(g) + g.model);
   model::LoadResult r = model::load_model(bytes);
-  if (!r.model) throw std::runtime_error("golden model refused: " + r.describe());
+  if (!r.model) throw std::runtime_error(std::string(g.model) + " refused: " + r.describe());
   return std::move(*r.model);
 }
 
@@ -32,43 +47,50 @@ std::string hex(const std::array<std::uint8_t, 8>& id) {
   return s;
 }
 
-TEST(Golden, ModelLoads_WithTheRecordedModelId) {
-  const model::ModelFile m = load_golden_model();
-  EXPECT_EQ(hex(m.model_id), test::kGoldenModelId);
-  EXPECT_EQ(m.latent_channels(), 64u);
-  EXPECT_EQ(m.downsample, 8);
+bool same(std::span<const std::int8_t> got, const std::vector<std::uint8_t>& want) {
+  return got.size() == want.size() &&
+         std::equal(got.begin(), got.end(), want.begin(), [](std::int8_t a, std::uint8_t b) {
+           return static_cast<std::uint8_t>(a) == b;
+         });
+}
+
+class Golden : public ::testing::TestWithParam<GoldenSet> {};
+
+TEST_P(Golden, ModelLoads_WithTheRecordedModelId) {
+  const model::ModelFile m = load(GetParam());
+  EXPECT_EQ(hex(m.model_id), test::read_golden_index(dir_of(GetParam())).model_id);
 }
 
 // Given the tiny image, every intermediate tensor equals the Python reference's: a kernel that
 // disagrees is named by the first tensor that differs.
-TEST(Golden, TinyImage_EveryTensorMatches) {
-  const model::ModelFile m = load_golden_model();
-  const auto rgb = read_file(golden_dir() + "tiny_29x37.rgb");
+TEST_P(Golden, TinyImage_EveryTensorMatches) {
+  const model::ModelFile m = load(GetParam());
+  const auto rgb = read_file(dir_of(GetParam()) + "tiny_29x37.rgb");
   for (const kernels::Isa isa : kernels::supported_isas()) {
     std::string err;
     auto enc = model::Encoder::create(m, 29, 37, isa, &err, model::Encoder::Plan::kKeepAll);
     ASSERT_TRUE(enc) << err;
     ASSERT_FALSE(enc->encode(rgb).empty());
     for (std::uint32_t t = 0; t < m.tensors.size(); ++t) {
-      const auto want = read_file(golden_dir() + "tiny_29x37.t" + std::to_string(t) + ".i8");
-      const auto got = enc->tensor(t);
-      ASSERT_EQ(got.size(), want.size()) << "tensor " << t;
-      EXPECT_TRUE(std::equal(
-          got.begin(), got.end(), want.begin(),
-          [](std::int8_t a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; }))
+      const auto want = read_file(dir_of(GetParam()) + "tiny_29x37.t" + std::to_string(t) + ".i8");
+      EXPECT_TRUE(same(enc->tensor(t), want))
           << kernels::isa_name(isa) << ": tensor " << t << " differs";
     }
   }
 }
 
 // Given each golden image, the latent and the bitstream equal the recorded files exactly.
-TEST(Golden, EveryImage_LatentAndBitstreamMatch) {
-  const model::ModelFile m = load_golden_model();
-  for (const auto& v : test::kGoldenVectors) {
-    const auto rgb = read_file(golden_dir() + v.name + ".rgb");
-    const auto want_latent = read_file(golden_dir() + v.name + ".latent.i8");
-    const auto want_stream = read_file(golden_dir() + v.name + ".rans");
-    ASSERT_EQ(rgb.size(), static_cast<std::size_t>(v.height * v.width * 3)) << v.name;
+TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
+  const model::ModelFile m = load(GetParam());
+  const test::GoldenIndex index = test::read_golden_index(dir_of(GetParam()));
+  ASSERT_GE(index.vectors.size(), 2u);
+  for (const auto& v : index.vectors) {
+    SCOPED_TRACE(v.name);
+    const std::string base = dir_of(GetParam()) + v.name;
+    const auto rgb = read_file(base + ".rgb");
+    const auto want_latent = read_file(base + ".latent.i8");
+    const auto want_stream = read_file(base + ".rans");
+    ASSERT_EQ(rgb.size(), static_cast<std::size_t>(v.height * v.width * 3));
     for (const kernels::Isa isa : kernels::supported_isas()) {
       std::string err;
       auto enc = model::Encoder::create(m, v.height, v.width, isa, &err);
@@ -76,20 +98,47 @@ TEST(Golden, EveryImage_LatentAndBitstreamMatch) {
       EXPECT_EQ(enc->latent_shape().h, v.latent_h);
       EXPECT_EQ(enc->latent_shape().w, v.latent_w);
       const auto latent = enc->encode(rgb);
-      ASSERT_EQ(latent.size(), want_latent.size()) << v.name;
-      EXPECT_TRUE(std::equal(
-          latent.begin(), latent.end(), want_latent.begin(),
-          [](std::int8_t a, std::uint8_t b) { return static_cast<std::uint8_t>(a) == b; }))
-          << kernels::isa_name(isa) << " " << v.name << ": latent differs";
+      EXPECT_TRUE(same(latent, want_latent)) << kernels::isa_name(isa) << ": latent differs";
       std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent.size()));
       const auto r = codec::encode_latent(latent, m.tables, stream);
       ASSERT_EQ(r.error, entropy::Error::kOk);
       stream.resize(r.bytes);
-      EXPECT_EQ(stream, want_stream)
-          << kernels::isa_name(isa) << " " << v.name << ": bitstream differs";
+      EXPECT_EQ(stream, want_stream) << kernels::isa_name(isa) << ": bitstream differs";
     }
   }
 }
+
+// fixed_point.txt: the section 1 helpers on the reference's edge cases, one per line.
+TEST_P(Golden, FixedPointEdgeCases_MatchTheReference) {
+  std::ifstream f(dir_of(GetParam()) + "fixed_point.txt");
+  ASSERT_TRUE(f) << "fixed_point.txt missing";
+  std::size_t lines = 0;
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty()) continue;
+    std::istringstream in(line);
+    std::string op;
+    std::int64_t a = 0, b = 0, c = 0, want = 0;
+    in >> op >> a >> b;
+    const auto i32 = [](std::int64_t v) { return static_cast<std::int32_t>(v); };
+    if (op == "requantize") {
+      in >> c >> want;
+      EXPECT_EQ(kernels::requantize(i32(a), i32(b), i32(c)), want) << line;
+    } else {
+      in >> want;
+      const std::int64_t got =
+          op == "srdhm" ? kernels::srdhm(i32(a), i32(b)) : kernels::rdbpot(i32(a), i32(b));
+      EXPECT_EQ(got, want) << line;
+    }
+    ++lines;
+  }
+  EXPECT_GT(lines, 100u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Sets, Golden, ::testing::ValuesIn(kSets),
+                         [](const ::testing::TestParamInfo<GoldenSet>& param_info) {
+                           return std::string(param_info.param.subdir).empty() ? std::string("Random")
+                                                                         : std::string("Trained");
+                         });
 
 }  // namespace
 }  // namespace edgegrasp::edge_fw
