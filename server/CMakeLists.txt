@@ -16,6 +16,17 @@ option(EDGEGRASP_SERVER_CUDA
        "Compile the CUDA path of the LibTorch backend (needs a CUDA-built LibTorch)" OFF)
 if(EDGEGRASP_SERVER_TORCH)
   find_package(Torch QUIET)
+  if(Torch_FOUND)
+    # Imported targets are directory-scoped; tests/server/* link libraries that carry LibTorch's
+    # targets, so make them visible project-wide.
+    get_property(_torch_targets DIRECTORY PROPERTY IMPORTED_TARGETS)
+    foreach(t IN LISTS _torch_targets)
+      get_target_property(_global ${t} IMPORTED_GLOBAL)
+      if(NOT _global)
+        set_target_properties(${t} PROPERTIES IMPORTED_GLOBAL TRUE)
+      endif()
+    endforeach()
+  endif()
   if(NOT Torch_FOUND)
     message(STATUS "edgegrasp server: LibTorch not found, building the OpenCV DNN backend only")
     set(EDGEGRASP_SERVER_TORCH OFF)

@@ -1,0 +1,9 @@
+find_package(CLI11 REQUIRED)
+if(NOT TARGET edgegrasp::detect)
+  message(STATUS "edgegrasp-server needs server/detect; not built")
+  return()
+endif()
+add_executable(edgegrasp-server main.cpp)
+target_link_libraries(edgegrasp-server PRIVATE
+  edgegrasp::server_net edgegrasp::server_infer edgegrasp::server_metrics edgegrasp::detect
+  CLI11::CLI11 spdlog::spdlog Boost::headers edgegrasp::warnings)

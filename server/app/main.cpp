@@ -1,0 +1,217 @@
+// edgegrasp-server: the composition root. Loads the codec operating points and the detector,
+// opens the robots' port (TLS 1.3 mutual auth unless --insecure) and the metrics port, and
+// drains on SIGTERM/SIGINT: stop accepting, finish in-flight frames, BYE, exit 0.
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+
+#include <atomic>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include "edgegrasp/server/infer/backend.hpp"
+#include "edgegrasp/server/infer/codec_model.hpp"
+#include "edgegrasp/server/infer/pipeline.hpp"
+#include "edgegrasp/server/infer/two_stage_detector.hpp"
+#include "edgegrasp/server/metrics/http_server.hpp"
+#include "edgegrasp/server/metrics/prometheus_text.hpp"
+#include "edgegrasp/server/net/server.hpp"
+#include "edgegrasp/server/net/tls_config.hpp"
+
+namespace asio = boost::asio;
+namespace fs = std::filesystem;
+namespace ei = edgegrasp::server::infer;
+namespace en = edgegrasp::server::net;
+namespace em = edgegrasp::server::metrics;
+namespace ep = edgegrasp::protocol;
+
+namespace {
+
+struct Options {
+  std::string host = "0.0.0.0";
+  std::uint16_t port = 7443;
+  std::string metrics_host = "127.0.0.1";
+  std::uint16_t metrics_port = 9464;
+  std::string ca, cert, key, allowlist;
+  bool insecure = false;
+  std::string backend = "torch";
+  std::vector<std::string> codecs;  // EGM=DECODER
+  std::string detector_dir;
+  int threads = 0;
+  std::size_t io_threads = 2;
+  std::size_t workers = 1;
+  std::size_t max_batch = 8;
+  int max_delay_ms = 4;
+  std::size_t max_connections = 256;
+  int handshake_timeout_ms = 5000;
+  int idle_timeout_ms = 30000;
+  int drain_timeout_ms = 10000;
+  std::uint32_t max_payload = 4u * 1024u * 1024u;
+  std::string log_level = "info";
+  std::string port_file;  // writes "PORT METRICS_PORT" once listening (tests use port 0)
+};
+
+std::string graph_ext(const std::string& backend) {
+  return backend == "opencv" ? ".onnx" : ".pt";
+}
+
+int run(const Options& o) {
+  spdlog::set_level(spdlog::level::from_str(o.log_level));
+  spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+  if (o.insecure) {
+    spdlog::warn(
+        "--insecure: the robots' port is PLAINTEXT with no authentication; latents, "
+        "images and grasps travel readable and forgeable. Tests only.");
+  } else if (o.ca.empty() || o.cert.empty() || o.key.empty()) {
+    throw std::runtime_error("TLS needs --ca, --cert and --key (or --insecure for tests)");
+  }
+
+  // Models. One backend instance per decoder (operating point) plus one for the detector.
+  std::vector<std::unique_ptr<ei::Backend>> backends;
+  std::map<std::uint64_t, ei::Codec> codecs;
+  en::ModelCatalog catalog;
+  for (const auto& pair : o.codecs) {
+    const auto eq = pair.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("--codec wants EGM=DECODER, got " + pair);
+    auto model = ei::load_codec_model(pair.substr(0, eq));
+    ei::BackendOptions bo;
+    bo.kind = o.backend;
+    bo.threads = o.threads;
+    bo.graphs[static_cast<std::size_t>(ei::Graph::kDecoder)] = {
+        pair.substr(eq + 1), {"latent"}, {"rgb"}};
+    backends.push_back(ei::make_backend(bo));
+    catalog.add(model.model_id, {model.latent_channels, model.downsample});
+    spdlog::info("codec {:#018x}: {} latent channels, f = {}, decoder {}", model.model_id,
+                 model.latent_channels, model.downsample, pair.substr(eq + 1));
+    codecs.emplace(model.model_id, ei::Codec{std::move(model), backends.back().get()});
+  }
+  if (o.detector_dir.empty()) throw std::runtime_error("--detector-dir is required");
+  const fs::path dd(o.detector_dir);
+  ei::BackendOptions det;
+  det.kind = o.backend;
+  det.threads = o.threads;
+  const auto ext = graph_ext(o.backend);
+  det.graphs[static_cast<std::size_t>(ei::Graph::kBackbone)] = {
+      (dd / ("backbone_rpn" + ext)).string(), {"image"}, {"features", "rpn_logits", "rpn_deltas"}};
+  det.graphs[static_cast<std::size_t>(ei::Graph::kRoiHead)] = {
+      (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
+  backends.push_back(ei::make_backend(det));
+  ei::TwoStageDetector detector(*backends.back(),
+                                edgegrasp::server::detect::load_params(dd / "detector.cfg"));
+  spdlog::info("detector from {} on backend {}", o.detector_dir, o.backend);
+
+  em::ServerMetrics metrics;
+  std::atomic<bool> ready{false};
+  ei::Pipeline pipeline({o.max_batch, std::chrono::milliseconds(o.max_delay_ms), o.workers}, codecs,
+                        detector, metrics);
+
+  en::ServerConfig cfg;
+  cfg.limits.max_connections = o.max_connections;
+  cfg.limits.handshake_timeout = std::chrono::milliseconds(o.handshake_timeout_ms);
+  cfg.limits.idle_timeout = std::chrono::milliseconds(o.idle_timeout_ms);
+  cfg.limits.drain_timeout = std::chrono::milliseconds(o.drain_timeout_ms);
+  cfg.limits.max_payload = o.max_payload;
+  cfg.schemes = ep::scheme_bit(ep::Scheme::kJpeg) | ep::scheme_bit(ep::Scheme::kRaw);
+  if (!codecs.empty()) cfg.schemes |= ep::scheme_bit(ep::Scheme::kLatent);
+  cfg.models = catalog;
+  if (!o.allowlist.empty()) {
+    cfg.allowlist = en::Allowlist::load(o.allowlist);
+    spdlog::info("allowlist {}: {} devices", o.allowlist, cfg.allowlist->size());
+  } else if (!o.insecure) {
+    spdlog::warn("no --allowlist: every device with a certificate from the CA may connect");
+  }
+
+  asio::io_context io;
+  auto work = asio::make_work_guard(io);
+  std::optional<asio::ssl::context> tls;
+  if (!o.insecure) tls.emplace(en::make_server_tls_context({o.ca, o.cert, o.key}));
+  en::Server server(io, cfg, tls ? &*tls : nullptr, pipeline, metrics);
+  server.listen({asio::ip::make_address(o.host), o.port});
+  em::HttpServer http(
+      io, {asio::ip::make_address(o.metrics_host), o.metrics_port},
+      {[&metrics] { return em::render_prometheus(metrics); }, [&ready] { return ready.load(); }});
+  server.start();
+  http.start();
+  ready = true;
+  spdlog::info("listening on {}:{} ({}), metrics on {}:{}", o.host, server.port(),
+               o.insecure ? "plaintext" : "TLS 1.3, mutual auth", o.metrics_host, http.port());
+  if (!o.port_file.empty()) {
+    const auto tmp = o.port_file + ".tmp";
+    std::ofstream(tmp) << server.port() << " " << http.port() << "\n";
+    fs::rename(tmp, o.port_file);
+  }
+
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+    if (ec) return;
+    spdlog::info("signal {}: draining (no new connections, finishing in-flight frames)", sig);
+    ready = false;
+    server.drain([&] {
+      spdlog::info("all sessions drained");
+      http.stop();
+      work.reset();
+    });
+  });
+
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < std::max<std::size_t>(1, o.io_threads); ++i) {
+    threads.emplace_back([&io] { io.run(); });
+  }
+  io.run();
+  for (auto& t : threads) t.join();
+  pipeline.stop();
+  spdlog::info("stopped");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"edgegrasp-server: decodes latents and detects grasps for robots over TLS 1.3"};
+  Options o;
+  app.set_config("--config", "", "INI/TOML file with any of these options (long names)");
+  app.add_option("--host", o.host, "address of the robots' port")->capture_default_str();
+  app.add_option("--port", o.port, "robots' port (0 = any free one)")->capture_default_str();
+  app.add_option("--metrics-host", o.metrics_host, "address of /metrics, /healthz, /readyz")
+      ->capture_default_str();
+  app.add_option("--metrics-port", o.metrics_port, "metrics port (0 = any)")->capture_default_str();
+  app.add_option("--ca", o.ca, "deployment CA (PEM) that signs device certificates");
+  app.add_option("--cert", o.cert, "server certificate chain (PEM)");
+  app.add_option("--key", o.key, "server private key (PEM)");
+  app.add_option("--allowlist", o.allowlist, "device ids allowed to connect, one per line");
+  app.add_flag("--insecure", o.insecure, "plaintext, no authentication (tests only)");
+  app.add_option("--backend", o.backend, "torch (TorchScript) or opencv (ONNX)")
+      ->check(CLI::IsMember({"torch", "opencv"}))
+      ->capture_default_str();
+  app.add_option("--codec", o.codecs,
+                 "an operating point: EDGE_MODEL.egm=DECODER(.pt|.onnx); repeatable");
+  app.add_option("--detector-dir", o.detector_dir,
+                 "folder with backbone_rpn, roi_head (.pt/.onnx) and detector.cfg");
+  app.add_option("--threads", o.threads, "intra-op threads per inference (0 = library default)");
+  app.add_option("--io-threads", o.io_threads, "I/O threads")->capture_default_str();
+  app.add_option("--workers", o.workers, "inference worker threads")->capture_default_str();
+  app.add_option("--max-batch", o.max_batch, "largest inference batch")->capture_default_str();
+  app.add_option("--max-delay-ms", o.max_delay_ms, "longest wait for a fuller batch")
+      ->capture_default_str();
+  app.add_option("--max-connections", o.max_connections)->capture_default_str();
+  app.add_option("--handshake-timeout-ms", o.handshake_timeout_ms)->capture_default_str();
+  app.add_option("--idle-timeout-ms", o.idle_timeout_ms)->capture_default_str();
+  app.add_option("--drain-timeout-ms", o.drain_timeout_ms)->capture_default_str();
+  app.add_option("--max-payload", o.max_payload, "bytes")
+      ->check(CLI::Range(1u, 16u * 1024u * 1024u))
+      ->capture_default_str();
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")
+      ->capture_default_str();
+  app.add_option("--port-file", o.port_file, "write the bound ports here once listening");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,47 @@
+#pragma once
+// The frame processor the server runs: dynamic batcher -> inputs (entropy decode + decoder for
+// LATENT, imdecode for JPEG, RAW as is) -> grasp detector -> outcomes back to the sessions.
+// Inference runs on the batcher's worker threads, never on the I/O threads.
+#include <map>
+#include <memory>
+
+#include "edgegrasp/server/batch/dynamic_batcher.hpp"
+#include "edgegrasp/server/infer/backend.hpp"
+#include "edgegrasp/server/infer/codec_model.hpp"
+#include "edgegrasp/server/infer/grasp_detector.hpp"
+#include "edgegrasp/server/metrics/server_metrics.hpp"
+#include "edgegrasp/server/net/frame_processor.hpp"
+
+namespace edgegrasp::server::infer {
+
+// One codec operating point: the edge model file's tables and the backend holding its decoder.
+struct Codec {
+  CodecModel model;
+  Backend* decoder = nullptr;  // holds Graph::kDecoder
+};
+
+class Pipeline final : public net::FrameProcessor {
+ public:
+  // `codecs` by model id (may be empty: then LATENT frames fail with unsupported_scheme). All
+  // references must outlive the pipeline.
+  Pipeline(batch::BatcherOptions batching, const std::map<std::uint64_t, Codec>& codecs,
+           GraspDetector& detector, metrics::ServerMetrics& metrics);
+  ~Pipeline() override;
+
+  void submit(net::FrameWork work, std::function<void(net::FrameOutcome)> done) override;
+  void stop();  // runs what is queued, then stops the workers
+
+ private:
+  struct Job {
+    net::FrameWork work;
+    std::function<void(net::FrameOutcome)> done;
+  };
+  void run_batch(std::vector<Job>& batch);
+
+  const std::map<std::uint64_t, Codec>& codecs_;
+  GraspDetector& detector_;
+  metrics::ServerMetrics& metrics_;
+  std::unique_ptr<batch::DynamicBatcher<Job>> batcher_;
+};
+
+}  // namespace edgegrasp::server::infer

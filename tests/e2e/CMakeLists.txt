@@ -1,0 +1,16 @@
+# End to end: the real edgegrasp-server process with TLS and the shipped models, real robot
+# clients with latents from the edge firmware's own encoder (edgegrasp-encode), openssl s_client
+# as an independent TLS client, promtool on the real /metrics.
+if(NOT (TARGET edgegrasp-server AND TARGET edgegrasp-encode))
+  message(STATUS "tests/e2e: needs edgegrasp-server and edgegrasp-encode; skipped")
+  return()
+endif()
+edgegrasp_add_test(e2e_server_test SOURCES server_e2e_test.cpp
+  LIBS edgegrasp::server_client edgegrasp::server_infer)
+add_dependencies(e2e_server_test edgegrasp-server edgegrasp-encode)
+find_program(PROMTOOL promtool)
+target_compile_definitions(e2e_server_test PRIVATE
+  EDGEGRASP_SERVER_BIN="$<TARGET_FILE:edgegrasp-server>"
+  EDGEGRASP_ENCODE_BIN="$<TARGET_FILE:edgegrasp-encode>"
+  EDGEGRASP_PROMTOOL="$<IF:$<BOOL:${PROMTOOL}>,${PROMTOOL},>"
+  EDGEGRASP_HAS_TORCH=$<BOOL:${EDGEGRASP_SERVER_TORCH}>)

@@ -1,0 +1,406 @@
+// The real edgegrasp-server process, TLS 1.3 with mutual authentication, the shipped models
+// (models/codec operating point 0, models/detector), latents made by the edge firmware's own
+// encoder tool from a real photo crop, and independent clients (openssl s_client, raw TCP).
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/read.hpp>
+#include <boost/asio/write.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "../server/net/test_pki.hpp"
+#include "edgegrasp/protocol/encoder.hpp"
+#include "edgegrasp/server/client/client.hpp"
+#include "edgegrasp/server/infer/backend.hpp"
+#include "edgegrasp/server/infer/codec_model.hpp"
+#include "edgegrasp/server/infer/frame_input.hpp"
+
+namespace fs = std::filesystem;
+namespace ep = edgegrasp::protocol;
+namespace ec = edgegrasp::server::client;
+namespace ei = edgegrasp::server::infer;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kSrc = EDGEGRASP_SOURCE_DIR;
+const std::string kEgm = kSrc + "/models/codec/encoder_0.egm";
+const std::string kDecoderPt = kSrc + "/models/codec/decoder_0.pt";
+const std::string kDecoderOnnx = kSrc + "/models/codec/decoder_0.onnx";
+const std::string kPhoto = kSrc + "/models/golden/qvga_240x320.rgb";  // 240 x 320 RGB crop
+constexpr std::uint16_t kH = 240, kW = 320;
+
+std::vector<std::uint8_t> read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::pair<int, std::string> run_capture(const std::string& cmd) {
+  FILE* pipe = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return {-1, ""};
+  std::string out;
+  char chunk[512];
+  while (std::fgets(chunk, sizeof chunk, pipe) != nullptr) out += chunk;
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+fs::path work_dir() {
+  static const fs::path dir = [] {
+    const auto d = fs::temp_directory_path() / ("edgegrasp-e2e-" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+// The edge firmware's encoder on the photo: the bitstream a robot would send.
+const std::vector<std::uint8_t>& captured_latent() {
+  static const std::vector<std::uint8_t> bytes = [] {
+    const auto out = (work_dir() / "photo.rans").string();
+    const auto [rc, log] = run_capture(std::string(EDGEGRASP_ENCODE_BIN) + " " + kEgm + " " +
+                                       kPhoto + " " + out + " --raw 240 320");
+    if (rc != 0) throw std::runtime_error("edgegrasp-encode failed: " + log);
+    return read_bytes(out);
+  }();
+  return bytes;
+}
+
+ep::Frame latent_frame(const ei::CodecModel& m) {
+  ep::Frame f;
+  f.scheme = ep::Scheme::kLatent;
+  f.channels = m.latent_channels;
+  f.height = static_cast<std::uint16_t>((kH + m.downsample - 1) / m.downsample);
+  f.width = static_cast<std::uint16_t>((kW + m.downsample - 1) / m.downsample);
+  f.image_height = kH;
+  f.image_width = kW;
+  f.scale = 0.25f;
+  f.data = captured_latent();
+  return f;
+}
+
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::vector<std::string> extra = {}) {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    port_file_ = work_dir() / ("ports-" + std::to_string(++count_));
+    log_ = work_dir() / ("server-" + std::to_string(count_) + ".log");
+    fs::remove(port_file_);
+    const bool torch = EDGEGRASP_HAS_TORCH;
+    std::vector<std::string> args = {EDGEGRASP_SERVER_BIN,
+                                     "--port",
+                                     "0",
+                                     "--metrics-port",
+                                     "0",
+                                     "--port-file",
+                                     port_file_.string(),
+                                     "--ca",
+                                     pki + "/ca.crt",
+                                     "--cert",
+                                     pki + "/server.crt",
+                                     "--key",
+                                     pki + "/server.key",
+                                     "--allowlist",
+                                     pki + "/allowlist.txt",
+                                     "--backend",
+                                     torch ? "torch" : "opencv",
+                                     "--codec",
+                                     kEgm + "=" + (torch ? kDecoderPt : kDecoderOnnx),
+                                     "--detector-dir",
+                                     kSrc + "/models/detector",
+                                     "--threads",
+                                     "2",
+                                     "--handshake-timeout-ms",
+                                     "3000",
+                                     "--max-delay-ms",
+                                     "5"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 1);
+      ::dup2(fd, 2);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    // Loading LibTorch and the models takes seconds, more under ASan on a busy machine.
+    const auto deadline = std::chrono::steady_clock::now() + 180s;
+    while (!fs::exists(port_file_)) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        throw std::runtime_error("server exited at start:\n" + log());
+      }
+      if (std::chrono::steady_clock::now() > deadline)
+        throw std::runtime_error("server start timed out:\n" + log());
+      std::this_thread::sleep_for(50ms);
+    }
+    std::ifstream(port_file_) >> port_ >> metrics_port_;
+  }
+  ~ServerProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  // SIGTERM, then the exit status (or -1 if it did not exit in time).
+  int terminate(std::chrono::seconds limit = 60s) {
+    ::kill(pid_, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+  [[nodiscard]] std::string log() const {
+    std::ifstream in(log_);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  [[nodiscard]] std::uint16_t port() const { return port_; }
+  [[nodiscard]] std::uint16_t metrics_port() const { return metrics_port_; }
+
+  ec::ClientOptions client(const std::string& device) const {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    ec::ClientOptions o;
+    o.port = port_;
+    o.timeout = 60s;  // first inference under ASan warms LibTorch up
+    o.tls = edgegrasp::server::net::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
+                                             pki + "/devices/" + device + ".key"};
+    return o;
+  }
+  std::string s_client(const std::string& flags) const {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    return run_capture("timeout 20 openssl s_client -connect 127.0.0.1:" + std::to_string(port_) +
+                       " -CAfile " + pki + "/ca.crt -ign_eof " + flags + " < /dev/null")
+        .second;
+  }
+
+ private:
+  static inline int count_ = 0;
+  pid_t pid_ = -1;
+  fs::path port_file_, log_;
+  std::uint16_t port_ = 0, metrics_port_ = 0;
+};
+
+ep::Hello hello(const std::string& device, const ei::CodecModel& m) {
+  ep::Hello h;
+  h.device_id = device;
+  h.model_id = m.model_id;
+  h.schemes = ep::scheme_bit(ep::Scheme::kLatent) | ep::scheme_bit(ep::Scheme::kJpeg);
+  h.latent_channels = m.latent_channels;
+  h.downsample = m.downsample;
+  return h;
+}
+
+void expect_valid_grasps(const ep::Grasps& g) {
+  for (const auto& grasp : g.grasps) {
+    EXPECT_TRUE(std::isfinite(grasp.cx) && std::isfinite(grasp.cy));
+    EXPECT_GE(grasp.score, 0.0f);
+    EXPECT_LE(grasp.score, 1.0f);
+    EXPECT_GE(grasp.angle, -static_cast<float>(M_PI) / 2 - 1e-5f);
+    EXPECT_LT(grasp.angle, static_cast<float>(M_PI) / 2 + 1e-5f);
+  }
+}
+
+}  // namespace
+
+// Given the server with TLS and two allowlisted robots, when each sends latents of a real photo,
+// then each gets GRASPS naming its frames, and /metrics counts them and passes promtool.
+TEST(E2E, Latents_RealRobotsOverTlsGetGrasps) {
+  const auto model = ei::load_codec_model(kEgm);
+  ServerProcess server;
+  std::vector<std::thread> robots;
+  std::atomic<int> answered{0};
+  for (const std::string device : {"robot-1", "robot-2"}) {
+    robots.emplace_back([&, device] {
+      ec::Client c(server.client(device));
+      const auto ack = c.hello(hello(device, model));
+      ASSERT_EQ(ack.status, ep::ErrorCode::kOk) << ack.reason;
+      for (int i = 0; i < 3; ++i) {
+        const auto seq = c.send(latent_frame(model));
+        const auto m = c.receive();
+        ASSERT_TRUE(m.has_value());
+        const auto* g = std::get_if<ep::Grasps>(&m->message);
+        ASSERT_NE(g, nullptr) << ep::to_string(ep::type_of(m->message));
+        EXPECT_EQ(g->frame_seq, seq);
+        EXPECT_GT(g->decode_us, 0U);
+        EXPECT_GT(g->detect_us, 0U);
+        expect_valid_grasps(*g);
+        ++answered;
+      }
+      c.send(ep::Bye{});
+      const auto bye = c.receive();
+      ASSERT_TRUE(bye.has_value());
+      EXPECT_TRUE(std::holds_alternative<ep::Bye>(bye->message));
+    });
+  }
+  for (auto& r : robots) r.join();
+  EXPECT_EQ(answered.load(), 6);
+
+  const auto metrics = run_capture("curl -s --max-time 10 http://127.0.0.1:" +
+                                   std::to_string(server.metrics_port()) + "/metrics");
+  ASSERT_EQ(metrics.first, 0) << metrics.second;
+  EXPECT_NE(metrics.second.find("edgegrasp_frames_answered_total{device=\"robot-1\"} 3"),
+            std::string::npos)
+      << metrics.second;
+  EXPECT_NE(metrics.second.find("edgegrasp_frames_answered_total{device=\"robot-2\"} 3"),
+            std::string::npos);
+  const std::string promtool = EDGEGRASP_PROMTOOL;
+  if (!promtool.empty()) {
+    const auto path = (work_dir() / "metrics.txt").string();
+    std::ofstream(path) << metrics.second;
+    const auto check = run_capture(promtool + " check metrics < " + path);
+    EXPECT_EQ(check.first, 0) << check.second;
+    EXPECT_EQ(check.second, "") << check.second;
+  }
+  const auto ready = run_capture(
+      "curl -s -o /dev/null -w '%{http_code}' --max-time 10 "
+      "http://127.0.0.1:" +
+      std::to_string(server.metrics_port()) + "/readyz");
+  EXPECT_EQ(ready.second, "200");
+  EXPECT_EQ(server.terminate(), 0) << server.log();
+}
+
+// Given the TLS server, openssl s_client as an independent client is refused without a client
+// certificate, with one from another CA and with TLS 1.2, and a plaintext client gets no
+// protocol byte back; the same s_client with a deployment certificate completes TLS 1.3.
+TEST(E2E, Tls_IndependentClientsWithoutValidCertificateRefused) {
+  ServerProcess server;
+  const auto& pki = edgegrasp::test::test_pki_dir();
+
+  const auto good = server.s_client("-tls1_3 -cert " + pki + "/devices/robot-1.crt -key " + pki +
+                                    "/devices/robot-1.key");
+  EXPECT_NE(good.find("TLSv1.3"), std::string::npos) << good;
+  EXPECT_NE(good.find("Verify return code: 0 (ok)"), std::string::npos) << good;
+  EXPECT_EQ(good.find("alert"), std::string::npos) << good;
+
+  const auto no_cert = server.s_client("-tls1_3");
+  EXPECT_NE(no_cert.find("alert certificate required"), std::string::npos) << no_cert;
+
+  const auto other_ca = server.s_client("-tls1_3 -cert " + pki + "/other-ca/robot-1.crt -key " +
+                                        pki + "/other-ca/robot-1.key");
+  EXPECT_NE(other_ca.find("alert unknown ca"), std::string::npos) << other_ca;
+
+  const auto tls12 = server.s_client("-tls1_2 -cert " + pki + "/devices/robot-1.crt -key " + pki +
+                                     "/devices/robot-1.key");
+  EXPECT_NE(tls12.find("alert protocol version"), std::string::npos) << tls12;
+
+  // A plaintext robot: a valid HELLO frame straight onto TCP.
+  boost::asio::io_context io;
+  boost::asio::ip::tcp::socket s(io);
+  s.connect({boost::asio::ip::make_address("127.0.0.1"), server.port()});
+  ep::Hello h;
+  h.device_id = "robot-1";
+  h.schemes = ep::scheme_bit(ep::Scheme::kJpeg);
+  boost::asio::write(s, boost::asio::buffer(ep::encode(ep::Envelope{1, h})));
+  std::vector<std::uint8_t> reply(4096);
+  boost::system::error_code err;
+  const auto n = boost::asio::read(s, boost::asio::buffer(reply), err);  // until the server closes
+  EXPECT_TRUE(err == boost::asio::error::eof || err == boost::asio::error::connection_reset)
+      << err.message();
+  const bool protocol_reply =
+      n >= 4 && std::equal(ep::kMagic.begin(), ep::kMagic.end(), reply.begin());
+  EXPECT_FALSE(protocol_reply) << "plaintext client got a protocol frame";
+
+  const auto metrics = run_capture("curl -s --max-time 10 http://127.0.0.1:" +
+                                   std::to_string(server.metrics_port()) + "/metrics");
+  EXPECT_NE(metrics.second.find("edgegrasp_connections_refused_total"), std::string::npos);
+  EXPECT_EQ(metrics.second.find("edgegrasp_connections_refused_total 0\n"), std::string::npos)
+      << metrics.second;
+  EXPECT_EQ(server.terminate(), 0) << server.log();
+}
+
+TEST(E2E, Hello_UnknownModelAndForeignIdentityRefusedWithReason) {
+  const auto model = ei::load_codec_model(kEgm);
+  ServerProcess server;
+  {
+    ec::Client c(server.client("robot-1"));
+    auto h = hello("robot-1", model);
+    h.model_id ^= 1;
+    const auto ack = c.hello(h);
+    EXPECT_EQ(ack.status, ep::ErrorCode::kUnknownModel);
+    EXPECT_NE(ack.reason.find("not held"), std::string::npos) << ack.reason;
+  }
+  {
+    ec::Client c(server.client("robot-2"));
+    const auto ack = c.hello(hello("robot-1", model));  // robot-2's certificate
+    EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
+  }
+  {
+    ec::Client c(server.client("intruder"));  // valid certificate, not on the allowlist
+    const auto ack = c.hello(hello("intruder", model));
+    EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
+  }
+  EXPECT_EQ(server.terminate(), 0) << server.log();
+}
+
+// Given a frame in flight, when the server gets SIGTERM, then the robot still gets its GRASPS,
+// then BYE(shutting_down), new connections are refused, and the process exits 0.
+TEST(E2E, Sigterm_DrainsInFlightFrameSendsByeExitsZero) {
+  const auto model = ei::load_codec_model(kEgm);
+  ServerProcess server;
+  ec::Client c(server.client("robot-1"));
+  ASSERT_EQ(c.hello(hello("robot-1", model)).status, ep::ErrorCode::kOk);
+  c.send(latent_frame(model));  // warm-up: the first inference is the slowest
+  ASSERT_TRUE(c.receive().has_value());
+  const auto seq = c.send(latent_frame(model));
+  std::thread stopper([&] { EXPECT_EQ(server.terminate(), 0) << server.log(); });
+  const auto g = c.receive();
+  ASSERT_TRUE(g.has_value());
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(g->message));
+  EXPECT_EQ(std::get<ep::Grasps>(g->message).frame_seq, seq);
+  const auto b = c.receive();
+  ASSERT_TRUE(b.has_value());
+  ASSERT_TRUE(std::holds_alternative<ep::Bye>(b->message));
+  EXPECT_EQ(std::get<ep::Bye>(b->message).reason, ep::ErrorCode::kShuttingDown);
+  stopper.join();
+  EXPECT_NE(server.log().find("drain"), std::string::npos);
+}
+
+// The paper: "without the corresponding decoder parameters, there is no way to reconstruct the
+// picture". The decoder ships with every server (models/codec/decoder_*.pt|onnx), so anyone who
+// captures a latent on the wire reconstructs the photo with it, as below. That is why the channel
+// is TLS 1.3 with mutual authentication, not obscurity.
+TEST(E2E, PublicDecoder_ReconstructsCapturedLatent) {
+  const auto model = ei::load_codec_model(kEgm);
+  const auto symbols = ei::latent_symbols(latent_frame(model), model);  // the eavesdropper's view
+  ei::BackendOptions o;
+  o.kind = EDGEGRASP_HAS_TORCH ? "torch" : "opencv";
+  o.graphs[0] = {EDGEGRASP_HAS_TORCH ? kDecoderPt : kDecoderOnnx, {"latent"}, {"rgb"}};
+  const auto rgb =
+      ei::make_backend(o)->run(ei::Graph::kDecoder, std::span<const ei::Tensor>(&symbols, 1));
+  const auto image = ei::crop_image(rgb.at(0), 0, kH, kW);
+  const auto photo = read_bytes(kPhoto);  // HWC uint8
+  double se = 0;
+  const std::size_t plane = std::size_t{kH} * kW;
+  for (std::size_t i = 0; i < plane; ++i) {
+    for (std::size_t c = 0; c < 3; ++c) {
+      const double d = std::clamp(image.data[c * plane + i], 0.0f, 1.0f) * 255.0 - photo[3 * i + c];
+      se += d * d;
+    }
+  }
+  const double psnr = 10.0 * std::log10(255.0 * 255.0 / (se / (3.0 * plane)));
+  // models/codec/manifest.json reports about 30 dB for this operating point at 320x240; 20 dB is
+  // a recognisable picture (a random image scores about 8 dB against this photo).
+  EXPECT_GT(psnr, 20.0) << "PSNR " << psnr;
+  RecordProperty("psnr_db", std::to_string(psnr));
+}
