@@ -50,6 +50,7 @@ for t in "${TARGETS[@]}"; do
   readelf -h "$f" | grep -q "Machine:.*$MACHINE" || die "$f is not an $ARCH binary (wrong build dir?)"
   BINS[$t]=$f
 done
+echo "hil: $ARCH binaries ready after $(elapsed) s"
 
 # --- direct mode: a host with vcan ---------------------------------------------------------------
 host_vcan() {
