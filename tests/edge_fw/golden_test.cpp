@@ -136,8 +136,9 @@ TEST_P(Golden, FixedPointEdgeCases_MatchTheReference) {
 
 INSTANTIATE_TEST_SUITE_P(Sets, Golden, ::testing::ValuesIn(kSets),
                          [](const ::testing::TestParamInfo<GoldenSet>& param_info) {
-                           return std::string(param_info.param.subdir).empty() ? std::string("Random")
-                                                                         : std::string("Trained");
+                           return std::string(param_info.param.subdir).empty()
+                                      ? std::string("Random")
+                                      : std::string("Trained");
                          });
 
 }  // namespace
