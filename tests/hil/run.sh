@@ -11,7 +11,8 @@
 # no CAN) it boots Debian's kernel in qemu-system with a busybox initramfs. Kernel, packages and the
 # base initramfs are cached in build/hil-cache/<arch>/. A VM that cannot start, a missing verdict or
 # any failed check fails the run (exit 1) with the serial log's tail; nothing is skipped.
-# Environment: HIL_MODE=auto|vm|direct, HIL_TIMEOUT (s, default 600), HIL_NO_BUILD=1.
+# Environment: HIL_MODE=auto|vm|direct, HIL_TIMEOUT (s, default 600), HIL_NO_BUILD=1,
+# HIL_ICOUNT (qemu -icount option, default shift=2,sleep=on; "off" = host clock).
 set -euo pipefail
 
 die() {
@@ -215,6 +216,10 @@ else
     -kernel "$CACHE/kernel/vmlinuz" -initrd "$OUT/initrd.gz" -append "console=ttyAMA0 quiet panic=-1")
   PASS_RC=0
 fi
+# Instruction counting: guest time advances with executed instructions (2^2 ns each, a 250 MIPS
+# guest) instead of the host clock, so a loaded host slows the VM down without the guest seeing
+# 100 ms gaps in its heartbeats. HIL_ICOUNT=off restores host-clock timing.
+if [ "${HIL_ICOUNT:-shift=2,sleep=on}" != off ]; then QEMU+=(-icount "${HIL_ICOUNT:-shift=2,sleep=on}"); fi
 TB=$(date +%s.%N)
 set +e
 timeout --foreground -k 5 "$TIMEOUT" "${QEMU[@]}" < /dev/null > "$LOG" 2>&1
