@@ -1,7 +1,12 @@
-// libFuzzer target for edge_fw::model::load_model. Seeds: tests/data/fuzz_model_loader/ (the
-// shipped model files, byte for byte). The CRC and the model id reject almost every mutation, so
-// an input refused for either is loaded a second time resealed (id and CRC recomputed over the
-// mutated bytes): that lets the fuzzer reach every structural check behind them.
+// libFuzzer target for edge_fw::model::load_model. Seeds: tests/data/fuzz_model_loader/, a
+// hand-made 4-op model and the random/shipped encoders shrunk to 8 channels (same ops, kernels,
+// strides, activations, requantization and entropy tables; make_seed_models.py writes them).
+// With the full 266 KB models as seeds each input cost SHA-256 + CRC over 266 KB (twice when
+// resealed), a weight repack and a frame through 64-wide layers: ~8 000 inputs a minute.
+//
+// The CRC and the model id reject almost every mutation, so an input refused for either is
+// loaded a second time resealed (id and CRC recomputed over the mutated bytes): that lets the
+// fuzzer reach every structural check behind them.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -35,7 +40,26 @@ void check_and_run(const std::vector<std::uint8_t>& bytes) {
   if (enc->encode(rgb).size() != enc->latent_shape().elements()) std::abort();
 }
 
+// Inputs are capped at 16 KiB unless the command line sets -max_len: the seeds are ≤ 7 KB, a
+// model of every op kind fits in 16 KiB (so every check stays reachable), and libFuzzer would
+// otherwise take the largest file of a stale corpus (266 KB) as its bound.
+char max_len_arg[] = "-max_len=16384";
+
 }  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
+  // libFuzzer parses its flags after this returns, from *argv.
+  static std::vector<char*> args;
+  args.assign(*argv, *argv + *argc);
+  for (char* a : args) {
+    if (std::strncmp(a, "-max_len=", 9) == 0) return 0;
+  }
+  args.insert(args.begin() + 1, max_len_arg);
+  args.push_back(nullptr);
+  *argc += 1;
+  *argv = args.data();
+  return 0;
+}
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> bytes(data, data + size);
