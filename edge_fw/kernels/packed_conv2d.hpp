@@ -108,14 +108,16 @@ inline void write_quant(const Conv2dParams& p, const PackedLayout& l, const Conv
   }
 }
 
-// Copies the input into scratch with the zero-point border and channel padding, each element as
-// x + input_offset in T (uint8_t, int8_t or int16_t).
+// Copies padded rows [y_begin, y_end) of the input into scratch with the zero-point border and
+// channel padding, each element as x + input_offset in T (uint8_t, int8_t or int16_t). Rows are
+// independent, so worker threads may fill disjoint ranges.
 template <typename T>
 void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std::int8_t> in,
-               std::int32_t input_offset, T* scratch) noexcept {
+               std::int32_t input_offset, T* scratch, std::int32_t y_begin,
+               std::int32_t y_end) noexcept {
   const T fill = static_cast<T>(p.in_zp + input_offset);
   const std::size_t row = sz(l.padded_w) * sz(l.ic_pad);
-  for (std::int32_t y = 0; y < l.padded_h; ++y) {
+  for (std::int32_t y = y_begin; y < y_end; ++y) {
     T* dst = scratch + sz(y) * row;
     const std::int32_t in_y = y - p.pad_top;
     if (in_y < 0 || in_y >= p.in_h) {
@@ -145,13 +147,14 @@ void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std
   }
 }
 
-// Walks the output in tiles of MR pixels × NB blocks, handing each to `ukernel(args, pixels,
-// blocks)`; pixels ≤ MR and blocks ≤ NB cover the tails.
+// Walks output rows [y_begin, y_end) in tiles of MR pixels × NB blocks, handing each to
+// `ukernel(args, pixels, blocks)`; pixels ≤ MR and blocks ≤ NB cover the tails. A tile never
+// spans rows, so any split of the rows runs the very same ukernel calls (bit-identical output).
 template <typename T, typename F>
 void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* packed,
                const T* scratch, std::int8_t* out, std::int32_t mr, std::int32_t nb,
-               std::size_t weight_elem_bytes, F&& ukernel) noexcept {
-  const std::int32_t out_h = conv2d_out_h(p);
+               std::size_t weight_elem_bytes, F&& ukernel, std::int32_t y_begin,
+               std::int32_t y_end) noexcept {
   const std::int32_t out_w = conv2d_out_w(p);
   const QuantArrays q = quant_arrays(l, packed);
   const std::byte* weights = packed + l.quant_bytes;
@@ -167,7 +170,7 @@ void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* pa
   a.out_zp = p.out_zp;
   a.act_min = p.act_min;
   a.act_max = p.act_max;
-  for (std::int32_t out_y = 0; out_y < out_h; ++out_y) {
+  for (std::int32_t out_y = y_begin; out_y < y_end; ++out_y) {
     const T* row = scratch + sz(out_y * p.stride_h) * sz(l.padded_w) * sz(l.ic_pad);
     for (std::int32_t out_x = 0; out_x < out_w; out_x += mr) {
       const std::int32_t pixels = out_w - out_x < mr ? out_w - out_x : mr;

@@ -5,6 +5,7 @@
 
 #include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/model/preprocess.hpp"
+#include "edgegrasp/edge_fw/model/worker_pool.hpp"
 
 namespace edgegrasp::edge_fw::model {
 namespace {
@@ -34,10 +35,27 @@ std::size_t first_fit(const std::vector<Block>& live, std::size_t size) {
   return candidate;
 }
 
+// Worker w's share [begin, end) of n items split over `workers` contiguous ranges (sizes differ
+// by at most one; empty when n < workers).
+struct Range {
+  std::int64_t begin, end;
+};
+constexpr Range share(std::int64_t n, std::uint32_t w, std::uint32_t workers) noexcept {
+  return {n * w / workers, n * (w + 1) / workers};
+}
+
 }  // namespace
 
 void Encoder::AlignedFree::operator()(std::byte* p) const noexcept {
   ::operator delete[](p, std::align_val_t{kAlign});
+}
+
+void Encoder::PoolDelete::operator()(WorkerPool* p) const noexcept {
+  delete p;
+}
+
+std::uint32_t Encoder::threads() const noexcept {
+  return pool_ ? pool_->size() : 1;
 }
 
 Encoder::Buffer Encoder::allocate(std::size_t bytes) {
@@ -48,7 +66,7 @@ Encoder::Buffer Encoder::allocate(std::size_t bytes) {
 
 std::optional<Encoder> Encoder::create(const ModelFile& model, std::int32_t height,
                                        std::int32_t width, kernels::Isa isa, std::string* error,
-                                       Plan plan) {
+                                       Plan plan, std::uint32_t threads) {
   const auto fail = [error](std::string why) -> std::optional<Encoder> {
     if (error != nullptr) *error = std::move(why);
     return std::nullopt;
@@ -56,6 +74,10 @@ std::optional<Encoder> Encoder::create(const ModelFile& model, std::int32_t heig
   if (height < 1 || width < 1 || height > 8192 || width > 8192) {
     return fail("input size " + std::to_string(height) + "x" + std::to_string(width) +
                 " outside 1..8192");
+  }
+  if (threads < 1 || threads > kMaxThreads) {
+    return fail("threads " + std::to_string(threads) + " outside 1.." +
+                std::to_string(kMaxThreads));
   }
   Encoder e;
   e.height_ = height;
@@ -159,6 +181,7 @@ std::optional<Encoder> Encoder::create(const ModelFile& model, std::int32_t heig
     kernels::conv2d_pack(s.conv.params, conv.views(), isa,
                          {e.packed_.get() + s.conv.packed_offset, s.conv.packed_size});
   }
+  if (threads > 1) e.pool_.reset(new WorkerPool(threads));
   return e;
 }
 
@@ -179,6 +202,10 @@ std::span<const std::int8_t> Encoder::encode(std::span<const std::uint8_t> rgb) 
   }
   const TensorShape in = tensors_[0].shape;
   preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
+  if (pool_) {
+    pool_->run(&Encoder::run_steps_job, this);
+    return tensor(latent_);
+  }
   const std::span<std::byte> scratch{arena_.get() + scratch_offset_, scratch_size_};
   for (const Step& s : steps_) {
     if (s.is_conv) {
@@ -190,6 +217,40 @@ std::span<const std::int8_t> Encoder::encode(std::span<const std::uint8_t> rgb) 
     }
   }
   return tensor(latent_);
+}
+
+void Encoder::run_steps_job(void* self, std::uint32_t worker) noexcept {
+  auto* e = static_cast<Encoder*>(self);
+  e->run_steps(worker, e->pool_->size());
+}
+
+// One worker's part of every op. Each phase writes disjoint rows/elements; the sync() after it
+// publishes them before any worker reads them (the next phase reads whole tensors).
+void Encoder::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
+  const std::span<std::byte> scratch{arena_.get() + scratch_offset_, scratch_size_};
+  for (const Step& s : steps_) {
+    if (s.is_conv) {
+      const kernels::Conv2dParams& p = s.conv.params;
+      const Range pad = share(kernels::conv2d_padded_rows(p), w, workers);
+      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), scratch, static_cast<std::int32_t>(pad.begin),
+                          static_cast<std::int32_t>(pad.end));
+      pool_->sync();
+      const Range rows = share(kernels::conv2d_out_h(p), w, workers);
+      kernels::conv2d_rows(p, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
+                           scratch, tensor_mut(s.conv.out), static_cast<std::int32_t>(rows.begin),
+                           static_cast<std::int32_t>(rows.end));
+    } else {
+      // Element ranges in whole 64-byte lines, so no two workers write one cache line.
+      const std::size_t n = tensors_[s.add.out].shape.elements();
+      const Range lines = share(static_cast<std::int64_t>((n + 63) / 64), w, workers);
+      const std::size_t begin = std::min(n, static_cast<std::size_t>(lines.begin) * 64);
+      const std::size_t end = std::min(n, static_cast<std::size_t>(lines.end) * 64);
+      kernels::add(s.add.params, isa_, tensor(s.add.in1).subspan(begin, end - begin),
+                   tensor(s.add.in2).subspan(begin, end - begin),
+                   tensor_mut(s.add.out).subspan(begin, end - begin));
+    }
+    pool_->sync();
+  }
 }
 
 }  // namespace edgegrasp::edge_fw::model

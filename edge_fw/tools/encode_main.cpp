@@ -2,8 +2,10 @@
 // kernels and rANS coder. Usage:
 //   edgegrasp-encode MODEL.egm IMAGE.ppm OUT.rans
 //   edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH
+// either with --threads N (1..64, default 1): the encoder's worker threads (same bytes for any N).
 // Prints the latent shape, the byte count and the Isa used on stderr. Exit 0 on success, 1 on a
 // usage error, 2 on bad input (the message names what was wrong).
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -27,17 +29,54 @@ bool read_all(const char* path, std::vector<std::uint8_t>& out) {
 
 int usage() {
   std::fputs(
-      "usage: edgegrasp-encode MODEL.egm IMAGE.ppm OUT.rans\n"
-      "       edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH\n",
+      "usage: edgegrasp-encode MODEL.egm IMAGE.ppm OUT.rans [--threads N]\n"
+      "       edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH [--threads N]\n",
       stderr);
   return 1;
+}
+
+// A whole decimal integer in [lo, hi], else false.
+bool parse_int(const char* s, long lo, long hi, long& out) {
+  errno = 0;
+  char* end = nullptr;
+  const long v = std::strtol(s, &end, 10);
+  if (errno != 0 || end == s || *end != '\0' || v < lo || v > hi) return false;
+  out = v;
+  return true;
+}
+
+struct Options {
+  const char* raw_h = nullptr;
+  const char* raw_w = nullptr;
+  long threads = 1;
+};
+
+// The flags after the three paths; false on anything unknown or malformed.
+bool parse_options(int argc, char** argv, Options& o) {
+  for (int i = 4; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--raw" && i + 2 < argc && o.raw_h == nullptr) {
+      o.raw_h = argv[++i];
+      o.raw_w = argv[++i];
+    } else if (a == "--threads" && i + 1 < argc) {
+      if (!parse_int(argv[++i], 1, edgegrasp::edge_fw::model::Encoder::kMaxThreads, o.threads)) {
+        std::fprintf(stderr, "--threads %s: not an integer in 1..%u\n", argv[i],
+                     edgegrasp::edge_fw::model::Encoder::kMaxThreads);
+        return false;
+      }
+    } else {
+      return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace edgegrasp::edge_fw;
-  if (argc != 4 && argc != 7) return usage();
+  Options opt;
+  if (argc < 4 || !parse_options(argc, argv, opt)) return usage();
   std::vector<std::uint8_t> model_bytes, image_bytes;
   if (!read_all(argv[1], model_bytes)) {
     std::fprintf(stderr, "cannot read model %s\n", argv[1]);
@@ -53,16 +92,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   model::RgbImage img;
-  if (argc == 7) {
-    if (std::string(argv[4]) != "--raw") return usage();
-    img.height = std::atoi(argv[5]);
-    img.width = std::atoi(argv[6]);
-    if (img.height < 1 || img.width < 1 || img.height > 8192 || img.width > 8192 ||
-        image_bytes.size() !=
-            static_cast<std::size_t>(img.height) * static_cast<std::size_t>(img.width) * 3) {
-      std::fprintf(stderr, "raw image %s is not %s x %s x 3 bytes\n", argv[2], argv[5], argv[6]);
+  if (opt.raw_h != nullptr) {
+    long h = 0, w = 0;
+    if (!parse_int(opt.raw_h, 1, 8192, h) || !parse_int(opt.raw_w, 1, 8192, w) ||
+        image_bytes.size() != static_cast<std::size_t>(h) * static_cast<std::size_t>(w) * 3) {
+      std::fprintf(stderr, "raw image %s is not %s x %s x 3 bytes\n", argv[2], opt.raw_h,
+                   opt.raw_w);
       return 2;
     }
+    img.height = static_cast<std::int32_t>(h);
+    img.width = static_cast<std::int32_t>(w);
     img.pixels = std::move(image_bytes);
   } else {
     std::string err;
@@ -75,7 +114,8 @@ int main(int argc, char** argv) {
   }
   std::string err;
   auto enc =
-      model::Encoder::create(*loaded.model, img.height, img.width, kernels::best_isa(), &err);
+      model::Encoder::create(*loaded.model, img.height, img.width, kernels::best_isa(), &err,
+                             model::Encoder::Plan::kReuse, static_cast<std::uint32_t>(opt.threads));
   if (!enc) {
     std::fprintf(stderr, "cannot plan the encoder: %s\n", err.c_str());
     return 2;
@@ -95,9 +135,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   const auto s = enc->latent_shape();
-  std::fprintf(stderr, "%dx%d -> latent %dx%dx%d -> %zu bytes (%s, arena %zu B, weights %zu B)\n",
+  std::fprintf(stderr,
+               "%dx%d -> latent %dx%dx%d -> %zu bytes (%s, %u threads, arena %zu B, weights %zu "
+               "B)\n",
                img.height, img.width, s.h, s.w, s.c, r.bytes,
-               std::string(kernels::isa_name(enc->isa())).c_str(), enc->arena_bytes(),
-               enc->packed_weight_bytes());
+               std::string(kernels::isa_name(enc->isa())).c_str(), enc->threads(),
+               enc->arena_bytes(), enc->packed_weight_bytes());
   return 0;
 }

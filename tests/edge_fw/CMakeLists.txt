@@ -18,6 +18,8 @@ if(OpenSSL_FOUND)
   target_link_libraries(edge_fw_model_loader_test PRIVATE OpenSSL::Crypto)
   target_compile_definitions(edge_fw_model_loader_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
 endif()
+edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
+                   LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_image_file_test SOURCES image_file_test.cpp LIBS edgegrasp::edge_fw)

@@ -95,6 +95,24 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   EXPECT_LT(enc->arena_bytes(), 2u * 1024u * 1024u);
 }
 
+// The same with 3 worker threads: the pool is made at create(); a frame wakes it and waits on
+// barriers, which allocate nothing.
+TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  model::LoadResult r = model::load_model(bytes);
+  ASSERT_TRUE(r.model) << r.describe();
+  const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
+  std::string err;
+  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err,
+                                    model::Encoder::Plan::kReuse, 3);
+  ASSERT_TRUE(enc) << err;
+  ASSERT_EQ(enc->threads(), 3u);
+  ASSERT_FALSE(enc->encode(rgb).empty());  // warm-up
+  const std::size_t before = g_allocations.load();
+  for (int frame = 0; frame < 3; ++frame) ASSERT_FALSE(enc->encode(rgb).empty());
+  EXPECT_EQ(g_allocations.load() - before, 0u);
+}
+
 TEST(EncoderAllocations, WrongFrameSize_ReturnsEmptyWithoutTouchingMemory) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
   model::LoadResult r = model::load_model(bytes);

@@ -92,18 +92,23 @@ TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
     const auto want_stream = read_file(base + ".rans");
     ASSERT_EQ(rgb.size(), static_cast<std::size_t>(v.height * v.width * 3));
     for (const kernels::Isa isa : kernels::supported_isas()) {
-      std::string err;
-      auto enc = model::Encoder::create(m, v.height, v.width, isa, &err);
-      ASSERT_TRUE(enc) << err;
-      EXPECT_EQ(enc->latent_shape().h, v.latent_h);
-      EXPECT_EQ(enc->latent_shape().w, v.latent_w);
-      const auto latent = enc->encode(rgb);
-      EXPECT_TRUE(same(latent, want_latent)) << kernels::isa_name(isa) << ": latent differs";
-      std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent.size()));
-      const auto r = codec::encode_latent(latent, m.tables, stream);
-      ASSERT_EQ(r.error, entropy::Error::kOk);
-      stream.resize(r.bytes);
-      EXPECT_EQ(stream, want_stream) << kernels::isa_name(isa) << ": bitstream differs";
+      for (const std::uint32_t threads : {1u, 2u, 3u}) {
+        const std::string what =
+            std::string(kernels::isa_name(isa)) + ", " + std::to_string(threads) + " threads";
+        std::string err;
+        auto enc = model::Encoder::create(m, v.height, v.width, isa, &err,
+                                          model::Encoder::Plan::kReuse, threads);
+        ASSERT_TRUE(enc) << err;
+        EXPECT_EQ(enc->latent_shape().h, v.latent_h);
+        EXPECT_EQ(enc->latent_shape().w, v.latent_w);
+        const auto latent = enc->encode(rgb);
+        EXPECT_TRUE(same(latent, want_latent)) << what << ": latent differs";
+        std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent.size()));
+        const auto r = codec::encode_latent(latent, m.tables, stream);
+        ASSERT_EQ(r.error, entropy::Error::kOk);
+        stream.resize(r.bytes);
+        EXPECT_EQ(stream, want_stream) << what << ": bitstream differs";
+      }
     }
   }
 }

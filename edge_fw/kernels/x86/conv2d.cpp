@@ -97,21 +97,42 @@ std::size_t conv2d_scratch_bytes(const Conv2dParams& p, Isa isa) noexcept {
   return sz(l.padded_h) * sz(l.padded_w) * sz(l.ic_pad) * weight_elem_bytes(isa);
 }
 
+std::int32_t conv2d_padded_rows(const Conv2dParams& p) noexcept {
+  return p.in_h + p.pad_top + p.pad_bottom;
+}
+
+void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
+                std::span<std::byte> scratch, std::int32_t row_begin,
+                std::int32_t row_end) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  if (isa == Isa::kX86Avx512Vnni) {
+    detail::pad_input(p, l, in, kInputOffset, detail::as<std::uint8_t>(scratch.data()), row_begin,
+                      row_end);
+    return;
+  }
+  detail::pad_input(p, l, in, kInputOffset, detail::as<std::int16_t>(scratch.data()), row_begin,
+                    row_end);
+}
+
+void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                 std::span<const std::byte> scratch, std::span<std::int8_t> out,
+                 std::int32_t out_row_begin, std::int32_t out_row_end) noexcept {
+  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
+  if (isa == Isa::kX86Avx512Vnni) {
+    detail::run_tiles(p, l, packed.data(), detail::as<std::uint8_t>(scratch.data()), out.data(),
+                      x86::kVnniMr, x86::kVnniNb, 1, x86::ukernel_avx512vnni, out_row_begin,
+                      out_row_end);
+    return;
+  }
+  detail::run_tiles(p, l, packed.data(), detail::as<std::int16_t>(scratch.data()), out.data(),
+                    x86::kAvx2Mr, x86::kAvx2Nb, 2, x86::ukernel_avx2, out_row_begin, out_row_end);
+}
+
 void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
             std::span<const std::int8_t> in, std::span<std::int8_t> out,
             std::span<std::byte> scratch) noexcept {
-  const PackedLayout l = detail::make_layout(p, weight_elem_bytes(isa));
-  if (isa == Isa::kX86Avx512Vnni) {
-    auto* padded = detail::as<std::uint8_t>(scratch.data());
-    detail::pad_input(p, l, in, kInputOffset, padded);
-    detail::run_tiles(p, l, packed.data(), static_cast<const std::uint8_t*>(padded), out.data(),
-                      x86::kVnniMr, x86::kVnniNb, 1, x86::ukernel_avx512vnni);
-    return;
-  }
-  auto* padded = detail::as<std::int16_t>(scratch.data());
-  detail::pad_input(p, l, in, kInputOffset, padded);
-  detail::run_tiles(p, l, packed.data(), static_cast<const std::int16_t*>(padded), out.data(),
-                    x86::kAvx2Mr, x86::kAvx2Nb, 2, x86::ukernel_avx2);
+  conv2d_pad(p, isa, in, scratch, 0, conv2d_padded_rows(p));
+  conv2d_rows(p, isa, packed, scratch, out, 0, conv2d_out_h(p));
 }
 
 }  // namespace edgegrasp::edge_fw::kernels

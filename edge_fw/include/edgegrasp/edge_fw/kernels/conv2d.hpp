@@ -35,4 +35,15 @@ void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
             std::span<const std::int8_t> in, std::span<std::int8_t> out,
             std::span<std::byte> scratch) noexcept;
 
+// The same convolution in two phases, for worker threads: conv2d() is conv2d_pad over rows
+// [0, conv2d_padded_rows(p)) then conv2d_rows over [0, conv2d_out_h(p)). Calls on disjoint row
+// ranges write disjoint memory; every conv2d_pad must finish before any conv2d_rows starts.
+std::int32_t conv2d_padded_rows(const Conv2dParams& p) noexcept;
+void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
+                std::span<std::byte> scratch, std::int32_t row_begin,
+                std::int32_t row_end) noexcept;
+void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                 std::span<const std::byte> scratch, std::span<std::int8_t> out,
+                 std::int32_t out_row_begin, std::int32_t out_row_end) noexcept;
+
 }  // namespace edgegrasp::edge_fw::kernels
