@@ -8,7 +8,8 @@
 //               so it does slightly *less* work than we do (our LeakyReLU is fused in the requant).
 //   OpenCvFloat OpenCV DNN (DNN_BACKEND_OPENCV, CPU) running the same layers in float32,
 //               built with cv::dnn layers (no encoder ONNX is exported).
-// XNNPACK and OpenCV also run on all threads ("/threads:all"); ours has no threaded path yet.
+// All three also run on all threads ("/threads:all", N = std::thread::hardware_concurrency()):
+// ours with an N-worker Encoder, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
 // After the runs it prints the ratios, MAC/s against this CPU's peak, and a per-layer table
 // (ours vs XNNPACK at 320×240).
 #include <benchmark/benchmark.h>
@@ -212,10 +213,15 @@ cv::dnn::Net build_float_net(const model::ModelFile& m) {
 }
 
 // ---------------------------------------------------------------- benchmarks
-void BM_Edgegrasp(benchmark::State& state, int size) {
+std::uint32_t all_threads() {
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+void BM_Edgegrasp(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
   std::string err;
-  auto enc = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
+  auto enc = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err,
+                                    model::Encoder::Plan::kReuse, all ? all_threads() : 1);
   if (!enc) {
     state.SkipWithError(err.c_str());
     return;
@@ -224,14 +230,15 @@ void BM_Edgegrasp(benchmark::State& state, int size) {
   for (auto _ : state) benchmark::DoNotOptimize(enc->encode(rgb).data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(kernels::isa_name(enc->isa())));
+  state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
+                 std::to_string(enc->threads()) + " threads");
 }
 
 void BM_Xnnpack(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
   std::string err;
   auto plan = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
-  pthreadpool_t pool = all ? pthreadpool_create(0) : nullptr;
+  pthreadpool_t pool = all ? pthreadpool_create(all_threads()) : nullptr;
   {
     XnnpackEncoder x(*g_model, *plan, pool);
     for (auto _ : state) x.run();
@@ -245,7 +252,7 @@ void BM_OpenCvFloat(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
   std::string err;
   auto plan = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
-  cv::setNumThreads(all ? static_cast<int>(std::thread::hardware_concurrency()) : 1);
+  cv::setNumThreads(all ? static_cast<int>(all_threads()) : 1);
   cv::dnn::Net net = build_float_net(*g_model);
   const model::TensorShape in = plan->tensor_shape(0);
   const int shape[4] = {1, 3, in.h, in.w};
@@ -373,11 +380,12 @@ int main(int argc, char** argv) {
 
   for (int size = 0; size < 2; ++size) {
     const std::string tag = std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
-    benchmark::RegisterBenchmark(("Edgegrasp/" + tag + "/threads:1").c_str(),
-                                 [size](benchmark::State& st) { BM_Edgegrasp(st, size); })
-        ->Unit(benchmark::kMillisecond);
     for (int all = 0; all < 2; ++all) {
       const std::string th = all ? "/threads:all" : "/threads:1";
+      auto* e = benchmark::RegisterBenchmark(
+          ("Edgegrasp/" + tag + th).c_str(),
+          [size, all](benchmark::State& st) { BM_Edgegrasp(st, size, all); });
+      e->Unit(benchmark::kMillisecond);
       auto* x = benchmark::RegisterBenchmark(
           ("Xnnpack/" + tag + th).c_str(),
           [size, all](benchmark::State& st) { BM_Xnnpack(st, size, all); });
@@ -387,6 +395,7 @@ int main(int argc, char** argv) {
       x->Unit(benchmark::kMillisecond);
       o->Unit(benchmark::kMillisecond);
       if (all) {  // several threads: wall time is the figure (CPU time counts the main thread only)
+        e->UseRealTime();
         x->UseRealTime();
         o->UseRealTime();
       }
@@ -399,16 +408,27 @@ int main(int argc, char** argv) {
   std::printf("\nmodel %s\n", g_model_path.c_str());
   for (int size = 0; size < 2; ++size) {
     const std::string tag = std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
-    const auto t = [&](const std::string& n) {
-      const auto it = rep.times.find(n + "/" + tag + "/threads:1");
+    const auto t = [&](const std::string& n, const char* th) {
+      const auto it = rep.times.find(n + "/" + tag + th);
       return it == rep.times.end() ? 0.0 : it->second;
     };
-    const double ours = t("Edgegrasp"), xnn = t("Xnnpack"), cvf = t("OpenCvFloat");
+    const double ours = t("Edgegrasp", "/threads:1"), xnn = t("Xnnpack", "/threads:1"),
+                 cvf = t("OpenCvFloat", "/threads:1");
     if (ours > 0 && xnn > 0 && cvf > 0) {
       std::printf(
           "%s, 1 thread (CPU time): ours %.3f ms, XNNPACK %.3f ms, OpenCV float %.3f ms | "
           "OpenCV/ours = %.2fx (target >= 3) | XNNPACK/ours = %.2fx (target >= 0.7)\n",
           tag.c_str(), ours, xnn, cvf, cvf / ours, xnn / ours);
+    }
+    const double ours_n = t("Edgegrasp", "/threads:all"), xnn_n = t("Xnnpack", "/threads:all"),
+                 cvf_n = t("OpenCvFloat", "/threads:all");
+    if (ours_n > 0 && xnn_n > 0 && cvf_n > 0) {
+      std::printf(
+          "%s, all %u threads (wall time): ours %.3f ms, XNNPACK %.3f ms, OpenCV float %.3f ms | "
+          "OpenCV/ours = %.2fx | XNNPACK/ours = %.2fx | ours 1-thread CPU time / all-threads wall "
+          "= %.2fx\n",
+          tag.c_str(), all_threads(), ours_n, xnn_n, cvf_n, cvf_n / ours_n, xnn_n / ours_n,
+          ours > 0 ? ours / ours_n : 0.0);
     }
   }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");
