@@ -285,13 +285,14 @@ class RatioReporter : public benchmark::ConsoleReporter {
         times[r.benchmark_name()] = r.benchmark_name().find("threads:all") != std::string::npos
                                         ? r.GetAdjustedRealTime()
                                         : r.GetAdjustedCPUTime();
+        wall[r.benchmark_name()] = r.GetAdjustedRealTime();
         gmacs[r.benchmark_name()] =
             r.counters.count("GMAC/s") ? r.counters.at("GMAC/s").value : 0.0;
       }
     }
     ConsoleReporter::ReportRuns(runs);
   }
-  std::map<std::string, double> times, gmacs;
+  std::map<std::string, double> times, wall, gmacs;
 };
 
 double best_of(int n, const std::function<void()>& f) {
@@ -420,15 +421,19 @@ int main(int argc, char** argv) {
           "OpenCV/ours = %.2fx (target >= 3) | XNNPACK/ours = %.2fx (target >= 0.7)\n",
           tag.c_str(), ours, xnn, cvf, cvf / ours, xnn / ours);
     }
-    const double ours_n = t("Edgegrasp", "/threads:all"), xnn_n = t("Xnnpack", "/threads:all"),
-                 cvf_n = t("OpenCvFloat", "/threads:all");
+    // UseRealTime() appends "/real_time" to the all-threads runs' names.
+    const char* all = "/threads:all/real_time";
+    const auto w1 = rep.wall.find("Edgegrasp/" + tag + "/threads:1");
+    const double ours_1_wall = w1 == rep.wall.end() ? 0.0 : w1->second;
+    const double ours_n = t("Edgegrasp", all), xnn_n = t("Xnnpack", all),
+                 cvf_n = t("OpenCvFloat", all);
     if (ours_n > 0 && xnn_n > 0 && cvf_n > 0) {
       std::printf(
           "%s, all %u threads (wall time): ours %.3f ms, XNNPACK %.3f ms, OpenCV float %.3f ms | "
-          "OpenCV/ours = %.2fx | XNNPACK/ours = %.2fx | ours 1-thread CPU time / all-threads wall "
-          "= %.2fx\n",
+          "OpenCV/ours = %.2fx | XNNPACK/ours = %.2fx | ours 1-thread wall / all-threads wall = "
+          "%.2fx\n",
           tag.c_str(), all_threads(), ours_n, xnn_n, cvf_n, cvf_n / ours_n, xnn_n / ours_n,
-          ours > 0 ? ours / ours_n : 0.0);
+          ours_1_wall / ours_n);
     }
   }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");
