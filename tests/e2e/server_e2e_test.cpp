@@ -21,6 +21,7 @@
 
 #include "../server/net/test_pki.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
+#include "edgegrasp/protocol/header.hpp"
 #include "edgegrasp/server/client/client.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
@@ -394,7 +395,9 @@ TEST(E2E, PublicDecoder_ReconstructsCapturedLatent) {
   const std::size_t plane = std::size_t{kH} * kW;
   for (std::size_t i = 0; i < plane; ++i) {
     for (std::size_t c = 0; c < 3; ++c) {
-      const double d = std::clamp(image.data[c * plane + i], 0.0f, 1.0f) * 255.0 - photo[3 * i + c];
+      const double d =
+          static_cast<double>(std::clamp(image.data[c * plane + i], 0.0f, 1.0f)) * 255.0 -
+          photo[3 * i + c];
       se += d * d;
     }
   }

@@ -62,10 +62,12 @@ CodecModel parse_codec_model(std::span<const std::uint8_t> file) {
   std::size_t at = kHeaderSize;
   for (std::size_t section = 0; section < op_count + 1; ++section) {
     const std::uint32_t size = r.u32(at + 4);
-    if (size % 4 != 0 || at + 8 + size > total) refuse("section " + std::to_string(section) + " overruns the file");
+    if (size % 4 != 0 || at + 8 + size > total)
+      refuse("section " + std::to_string(section) + " overruns the file");
     at += 8 + size;
   }
-  if (at + 8 > total || std::memcmp(file.data() + at, "ENTR", 4) != 0) refuse("ENTR section not where §4 puts it");
+  if (at + 8 > total || std::memcmp(file.data() + at, "ENTR", 4) != 0)
+    refuse("ENTR section not where §4 puts it");
   const std::uint32_t entr_size = r.u32(at + 4);
   const std::size_t entr_begin = at + 8;
   if (entr_begin + entr_size != total) refuse("bytes after the ENTR section");
@@ -96,7 +98,8 @@ CodecModel parse_codec_model(std::span<const std::uint8_t> file) {
 CodecModel load_codec_model(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("model file '" + path + "': cannot open");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                  std::istreambuf_iterator<char>());
   if (bytes.size() > kMaxFile) throw std::runtime_error("model file '" + path + "': over 16 MiB");
   try {
     return parse_codec_model(bytes);

@@ -59,10 +59,12 @@ Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model) {
 
 Tensor raw_image(const protocol::Frame& frame) {
   const std::size_t h = frame.image_height, w = frame.image_width;
-  if (frame.channels != 3 || frame.height != h || frame.width != w || frame.data.size() != 3 * h * w) {
+  if (frame.channels != 3 || frame.height != h || frame.width != w ||
+      frame.data.size() != 3 * h * w) {
     throw FrameError(ErrorCode::kBadField, "RAW frame is not 3 x image_height x image_width bytes");
   }
-  return planar_from_rgb(frame.data.data(), static_cast<std::int64_t>(h), static_cast<std::int64_t>(w));
+  return planar_from_rgb(frame.data.data(), static_cast<std::int64_t>(h),
+                         static_cast<std::int64_t>(w));
 }
 
 Tensor jpeg_image(const protocol::Frame& frame) {

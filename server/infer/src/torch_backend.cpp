@@ -48,18 +48,23 @@ class TorchBackend final : public Backend {
         module.eval();
         graphs_[i].emplace(std::move(module));
       } catch (const c10::Error& e) {
-        throw std::runtime_error("torch: cannot load " + std::string(to_string(Graph(i))) +
-                                 " '" + spec.path + "': " + e.what_without_backtrace());
+        throw std::runtime_error("torch: cannot load " + std::string(to_string(Graph(i))) + " '" +
+                                 spec.path + "': " + e.what_without_backtrace());
       }
     }
   }
 
-  std::string_view name() const override { return "torch"; }
-  bool has(Graph g) const override { return graphs_[static_cast<std::size_t>(g)].has_value(); }
+  std::string_view name() const override {
+    return "torch";
+  }
+  bool has(Graph g) const override {
+    return graphs_[static_cast<std::size_t>(g)].has_value();
+  }
 
   std::vector<Tensor> run(Graph g, std::span<const Tensor> inputs) override {
     auto& module = graphs_[static_cast<std::size_t>(g)];
-    if (!module) throw std::runtime_error("torch: graph " + std::string(to_string(g)) + " not loaded");
+    if (!module)
+      throw std::runtime_error("torch: graph " + std::string(to_string(g)) + " not loaded");
     try {
       const c10::InferenceMode guard;
       std::vector<c10::IValue> args;
@@ -98,6 +103,8 @@ class TorchBackend final : public Backend {
 std::unique_ptr<Backend> make_torch_backend(const BackendOptions& options) {
   return std::make_unique<TorchBackend>(options);
 }
-bool torch_backend_available() { return true; }
+bool torch_backend_available() {
+  return true;
+}
 
 }  // namespace edgegrasp::server::infer

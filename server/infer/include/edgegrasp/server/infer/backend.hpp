@@ -38,7 +38,7 @@ class Backend {
 };
 
 struct BackendOptions {
-  std::string kind = "torch";  // "torch" (TorchScript files) or "opencv" (ONNX files)
+  std::string kind = "torch";     // "torch" (TorchScript files) or "opencv" (ONNX files)
   GraphSpec graphs[kGraphCount];  // empty path: graph not loaded
   int threads = 0;                // intra-op threads; 0 = the library's default
   bool cuda = false;              // LibTorch only, when built with EDGEGRASP_SERVER_CUDA
