@@ -91,6 +91,13 @@ ep::Frame latent_frame(const ei::CodecModel& m) {
   return f;
 }
 
+// robot-1 and robot-2; "intruder" has a valid certificate but is not listed.
+std::string allowlist() {
+  const auto path = (work_dir() / "allowlist.txt").string();
+  std::ofstream(path) << "# e2e devices\nrobot-1\nrobot-2\n";
+  return path;
+}
+
 class ServerProcess {
  public:
   explicit ServerProcess(std::vector<std::string> extra = {}) {
@@ -113,7 +120,7 @@ class ServerProcess {
                                      "--key",
                                      pki + "/server.key",
                                      "--allowlist",
-                                     pki + "/allowlist.txt",
+                                     allowlist(),
                                      "--backend",
                                      torch ? "torch" : "opencv",
                                      "--codec",

@@ -127,3 +127,20 @@ TEST(DynamicBatcher, Stop_RunsQueuedJobsAndDropsLaterSubmissions) {
   EXPECT_EQ(r.batches[1], std::vector<int>{2});
   EXPECT_EQ(r.dropped, std::vector<int>{3});
 }
+
+// Given a job that owns a resource (a session, in the server), when its batch has run, then the
+// batcher holds no reference to it, even while no further batch comes.
+TEST(DynamicBatcher, Run_ReleasesJobsRightAfterTheirBatch) {
+  auto owned = std::make_shared<int>(1);
+  std::atomic<int> ran{0};
+  eb::DynamicBatcher<std::shared_ptr<int>> b(
+      {8, 0us, 1}, [&](std::vector<std::shared_ptr<int>>&) { ++ran; },
+      [](std::shared_ptr<int>&&) {});
+  b.submit(1, owned);
+  while (ran.load() == 0) std::this_thread::sleep_for(100us);
+  const auto deadline = std::chrono::steady_clock::now() + 5s;
+  while (owned.use_count() > 1 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(100us);
+  }
+  EXPECT_EQ(owned.use_count(), 1);
+}

@@ -126,6 +126,9 @@ class DynamicBatcher {
         }
       }
       run_(batch);
+      // Release the jobs now, not when the next batch forms: a job may own its session (the
+      // completion handler holds it), and a session kept alive never reports itself closed.
+      batch.clear();
     }
   }
 
