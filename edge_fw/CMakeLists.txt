@@ -27,12 +27,13 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
     kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/conv2d_dotprod.cpp
-    kernels/neon/add.cpp)
+    kernels/neon/conv2d_mull.cpp kernels/neon/add.cpp)
   set_source_files_properties(kernels/neon/conv2d_dotprod.cpp PROPERTIES
     COMPILE_OPTIONS "-march=armv8.2-a+dotprod")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
-    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/add.cpp)
+    kernels/neon/conv2d.cpp kernels/neon/conv2d_neon.cpp kernels/neon/conv2d_mull.cpp
+    kernels/neon/add.cpp)
 else()
   message(FATAL_ERROR "edge_fw: no optimized kernel family for ${CMAKE_SYSTEM_PROCESSOR}")
 endif()

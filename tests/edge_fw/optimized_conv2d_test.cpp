@@ -146,5 +146,43 @@ TEST(OptimizedConv2d, SaturatedAccumulators_BitIdenticalToReference) {
   }
 }
 
+// The neon-mull kernel's int16 step holds two products: exact only while no weight is −128
+// (2·128·127 = 32 512 fits int16, 2·128·128 = 32 768 does not). conv2d_is_valid is that guard:
+// every caller packs only convs it accepts.
+TEST(OptimizedConv2d, WeightOfMinus128_IsRefused_AsTheMullBudgetNeeds) {
+  test::Rng r(31);
+  test::ConvProblem c = test::random_conv(r);
+  ASSERT_TRUE(conv2d_is_valid(c.p, c.views()));
+  c.weights[c.weights.size() / 2] = -128;
+  EXPECT_FALSE(conv2d_is_valid(c.p, c.views()));
+}
+
+// The budget's extreme in both signs: every input −128 (a zero point of 127 makes |x − zp| 255
+// for the reference) and weights ±127, so every int16 lane of neon-mull holds ±32 512.
+TEST(OptimizedConv2d, MullBudgetExtremes_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    for (const std::int8_t wv : {std::int8_t{127}, std::int8_t{-127}}) {
+      test::Rng r(13);
+      test::ConvProblem c = test::random_conv(r);
+      c.p.k_h = c.p.k_w = 3;
+      c.p.stride_h = c.p.stride_w = 1;
+      c.p.pad_top = c.p.pad_bottom = c.p.pad_left = c.p.pad_right = 1;
+      c.p.in_h = c.p.in_w = 6;
+      c.p.in_ch = 36;
+      c.p.out_ch = 18;
+      c.p.in_zp = 127;
+      c.input.assign(6 * 6 * 36, std::int8_t{-128});
+      c.weights.assign(18 * 9 * 36, wv);
+      c.bias.assign(18, 0);
+      c.mult.assign(18, 1 << 30);
+      c.shift.assign(18, -12);
+      c.neg_mult.assign(18, 1 << 30);
+      c.neg_shift.assign(18, -12);
+      ASSERT_TRUE(conv2d_is_valid(c.p, c.views()));
+      expect_same_as_reference(c, isa, "mull budget");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace edgegrasp::edge_fw::kernels

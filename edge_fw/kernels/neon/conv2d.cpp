@@ -28,7 +28,7 @@ bool has_dotprod() noexcept {
 }
 
 std::size_t elem_bytes(Isa isa) noexcept {
-  return isa == Isa::kNeonDotprod ? 1 : 2;
+  return isa == Isa::kNeonDotprod || isa == Isa::kNeonMull ? 1 : 2;
 }
 
 }  // namespace
@@ -37,6 +37,7 @@ std::vector<Isa> supported_isas() {
   std::vector<Isa> isas;
   if (has_dotprod()) isas.push_back(Isa::kNeonDotprod);
   isas.push_back(Isa::kNeon);
+  isas.push_back(Isa::kNeonMull);  // listed (so every test covers it), never best_isa()
   return isas;
 }
 
@@ -54,6 +55,8 @@ std::string_view isa_name(Isa isa) noexcept {
       return "neon";
     case Isa::kNeonDotprod:
       return "neon-dotprod";
+    case Isa::kNeonMull:
+      return "neon-mull";
   }
   return "unknown";
 }
@@ -77,6 +80,25 @@ void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
         for (std::int32_t j = 0; j < 16; ++j) {
           for (std::int32_t t = 0; t < 4; ++t) {
             *out++ = static_cast<std::int8_t>(detail::weight_at(p, l, w, b * 16 + j, 4 * g + t));
+          }
+        }
+      }
+    }
+    return;
+  }
+  if (isa == Isa::kNeonMull) {
+    // [block][k / 4][4 channel groups][pair k, k+1 | pair k+2, k+3][4 channels][2], int8.
+    auto* out = detail::as<std::int8_t>(dst);
+    for (std::int32_t b = 0; b < blocks; ++b) {
+      for (std::int32_t g = 0; g < l.k_total / 4; ++g) {
+        for (std::int32_t cg = 0; cg < 4; ++cg) {
+          for (std::int32_t half = 0; half < 2; ++half) {
+            for (std::int32_t c = 0; c < 4; ++c) {
+              for (std::int32_t t = 0; t < 2; ++t) {
+                *out++ = static_cast<std::int8_t>(
+                    detail::weight_at(p, l, w, b * 16 + cg * 4 + c, 4 * g + 2 * half + t));
+              }
+            }
           }
         }
       }
@@ -107,7 +129,7 @@ void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
                 std::span<std::byte> scratch, std::int32_t row_begin,
                 std::int32_t row_end) noexcept {
   const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
-  if (isa == Isa::kNeonDotprod) {
+  if (isa == Isa::kNeonDotprod || isa == Isa::kNeonMull) {
     detail::pad_input(p, l, in, kInputOffset, detail::as<std::int8_t>(scratch.data()), row_begin,
                       row_end);
     return;
@@ -128,6 +150,12 @@ void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> pack
     return;
   }
 #endif
+  if (isa == Isa::kNeonMull) {
+    detail::run_tiles(p, l, packed.data(), detail::as<std::int8_t>(scratch.data()), out.data(),
+                      neon::kMullMr, neon::kMullNb, 1, neon::ukernel_mull, out_row_begin,
+                      out_row_end);
+    return;
+  }
   detail::run_tiles(p, l, packed.data(), detail::as<std::int16_t>(scratch.data()), out.data(),
                     neon::kNeonMr, neon::kNeonNb, 2, neon::ukernel_neon, out_row_begin,
                     out_row_end);

@@ -18,6 +18,12 @@ inline constexpr std::int32_t kNeonNb = 1;
 void ukernel_neon(const detail::UkernelArgs<std::int16_t>& a, std::int32_t pixels,
                   std::int32_t blocks) noexcept;
 
+// vmull_s8/vmlal_s8 pairs into int16, vpadalq_s16 into int32 (budget in conv2d_mull.cpp).
+inline constexpr std::int32_t kMullMr = kNeonMr;  // same accumulators: 4 int32x4 per pixel
+inline constexpr std::int32_t kMullNb = 1;
+void ukernel_mull(const detail::UkernelArgs<std::int8_t>& a, std::int32_t pixels,
+                  std::int32_t blocks) noexcept;
+
 #if defined(__aarch64__)
 // sdot (vdotq_s32) on int8 × int8: 4 pixels × 16 channels = 16 accumulators.
 inline constexpr std::int32_t kDotMr = 4;

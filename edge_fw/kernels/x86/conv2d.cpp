@@ -50,6 +50,8 @@ std::string_view isa_name(Isa isa) noexcept {
       return "neon";
     case Isa::kNeonDotprod:
       return "neon-dotprod";
+    case Isa::kNeonMull:
+      return "neon-mull";
   }
   return "unknown";
 }

@@ -24,6 +24,8 @@ enum class Isa : std::uint8_t {
   kX86Avx512Vnni,  // vpdpbusd on uint8 × int8, 64 MACs an instruction
   kNeon,           // vmlal_s16 (armv7 and aarch64)
   kNeonDotprod,    // sdot (aarch64 with ASIMDDP)
+  kNeonMull,       // vmull_s8 + vmlal_s8 pairs, vpadalq_s16 (armv7 and aarch64; not the default:
+                   // its speed is unmeasured, qemu being no timing tool)
 };
 
 }  // namespace edgegrasp::edge_fw::kernels
