@@ -52,3 +52,20 @@ def test_smoke_train_then_export(tmp_path):
     fig = point["figures"]["320x240"]["mean"]
     assert 0 < fig["bpp"] < 8 and fig["psnr"] > 12 and 0 < fig["ms_ssim"] <= 1
     assert os.path.getsize(out / point["decoder_onnx"]) < 4 * 1024 * 1024
+
+
+def test_resume_continues_from_the_checkpoint(tmp_path):
+    ckpt_dir = str(tmp_path / "ckpt")
+    assert train.main(["--smoke", "--threads", "1", "--ckpt-dir", ckpt_dir]) == 0
+    first = torch.load(os.path.join(ckpt_dir, "latest.pt"))
+    assert first["step"] == 3
+    assert train.main(["--smoke", "--threads", "1", "--ckpt-dir", ckpt_dir, "--resume"]) == 0
+    # --smoke stops at step 3, so a resumed smoke run has nothing left to do ...
+    assert torch.load(os.path.join(ckpt_dir, "latest.pt"))["step"] == 3
+    assert train.main(["--threads", "1", "--ckpt-dir", ckpt_dir, "--resume", "--steps", "5",
+                       "--batch", "2", "--crop", "32", "--eval-every", "0"]) == 0
+    again = torch.load(os.path.join(ckpt_dir, "latest.pt"))
+    assert again["step"] == 5 and again["wall_s"] >= first["wall_s"]
+    steps = [int(r.split(",")[2]) for r in open(os.path.join(ckpt_dir, "train_log.csv"))
+             if r.startswith("train,")]
+    assert steps == [1, 2, 3] and again["args"]["resume"]
