@@ -11,6 +11,8 @@ cd "$(dirname "$0")/.."
 scripts/bootstrap.sh || exit 1
 
 JOBS=${JOBS:-2}
+# ccache keys on relative paths below the checkout, so a fresh clone elsewhere (CI) reuses objects.
+export CCACHE_BASEDIR=$PWD
 FUZZ_SECONDS=${FUZZ_SECONDS:-60}
 STAGES=${STAGES:-"host aarch64 armhf fuzz hil"}
 declare -a results=()
@@ -45,7 +47,11 @@ build_and_test() {  # build_and_test PRESET [QEMU_CPU...]
 
 hil() {
   [ -x tests/hil/run.sh ] || { echo "hil: tests/hil/run.sh missing" >&2; return 1; }
-  tests/hil/run.sh x86_64 build/dev && tests/hil/run.sh arm64 build/aarch64
+  # The VM runs optimised binaries (an ASan build would need its runtime and memory in the guest):
+  # x86_64 from an edge-only release build made here, arm64 from the aarch64 stage's build.
+  cmake --preset release -B build/hil-x86_64 -DEDGEGRASP_BUILD_SERVER=OFF >/dev/null || return 1
+  [ -d build/aarch64 ] || cmake --preset aarch64 >/dev/null || return 1
+  tests/hil/run.sh x86_64 build/hil-x86_64 && tests/hil/run.sh arm64 build/aarch64
 }
 
 for s in $STAGES; do

@@ -105,7 +105,8 @@ std::unique_ptr<V4l2Camera> V4l2Camera::open(const std::string& device, const V4
       error = errno_text("VIDIOC_QUERYBUF");
       return nullptr;
     }
-    void* data = mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd, buf.m.offset);
+    void* data = mmap(nullptr, buf.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd,
+                      static_cast<off_t>(buf.m.offset));
     if (data == MAP_FAILED) {
       error = errno_text("mmap");
       return nullptr;
