@@ -189,12 +189,16 @@ def main(argv=None) -> int:
     if new_log:
         writer.writerow(["kind", "wall_s", "step", "delta", "bpp", "psnr", "ms_ssim", "loss", "adv"])
     start = time.time()
-    last_ckpt = last_eval = start
-    if not args.smoke and not (args.resume and step > 0):
+    logged_start = not new_log and any(r.startswith("eval,") for r in open(log_path))
+    if not args.smoke and step == 0 and not logged_start:
         for r in evaluate(codec, test_images, deltas):
             writer.writerow(["eval", f"{wall0:.0f}", step, r["delta"], f"{r['bpp']:.4f}",
                              f"{r['psnr']:.3f}", f"{r['ms_ssim']:.5f}", "", ""])
         log.flush()
+        # Count training time from here: the evaluation is not training, and the next
+        # evaluation and checkpoint are due a full period after the first step.
+        start = time.time()
+    last_ckpt = last_eval = start
     bce = torch.nn.BCEWithLogitsLoss()
     acc = {"bpp": 0.0, "psnr": 0.0, "ms": 0.0, "loss": 0.0, "adv": 0.0, "n": 0}
     codec.train()
@@ -247,15 +251,15 @@ def main(argv=None) -> int:
             acc["n"] = 0
         if not np.isfinite(float(loss)):
             raise FloatingPointError(f"loss is {float(loss)} at step {step}")
+        if now - last_ckpt >= args.ckpt_every:  # before a (long) evaluation, never after
+            save(ckpt_path, codec, disc, opt_g, opt_d, step, wall, info, args)
+            last_ckpt = time.time()
         if args.eval_every > 0 and now - last_eval >= args.eval_every:
             for r in evaluate(codec, test_images, deltas):
                 writer.writerow(["eval", f"{wall:.0f}", step, r["delta"], f"{r['bpp']:.4f}",
                                  f"{r['psnr']:.3f}", f"{r['ms_ssim']:.5f}", "", ""])
             log.flush()
             last_eval = time.time()
-        if now - last_ckpt >= args.ckpt_every:
-            save(ckpt_path, codec, disc, opt_g, opt_d, step, wall, info, args)
-            last_ckpt = time.time()
     save(ckpt_path, codec, disc, opt_g, opt_d, step, wall0 + time.time() - start, info, args)
     log.close()
     print(f"done: {step} steps, checkpoint {ckpt_path}", flush=True)
