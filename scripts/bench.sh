@@ -2,7 +2,7 @@
 # Builds the release preset and runs every Google Benchmark binary; each prints its ratios.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export CCACHE_BASEDIR=$PWD
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 scripts/bootstrap.sh
 cmake --preset release >/dev/null
 cmake --build --preset release -j"${JOBS:-2}"

@@ -4,7 +4,7 @@
 # Usage: scripts/fuzz.sh [SECONDS] [FUZZER...]     (default 60 s, every fuzzer)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-export CCACHE_BASEDIR=$PWD
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 seconds=${1:-60}
 shift || true
 build=build/fuzz

@@ -12,7 +12,7 @@ scripts/bootstrap.sh || exit 1
 
 JOBS=${JOBS:-2}
 # ccache keys on relative paths below the checkout, so a fresh clone elsewhere (CI) reuses objects.
-export CCACHE_BASEDIR=$PWD
+export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 FUZZ_SECONDS=${FUZZ_SECONDS:-60}
 STAGES=${STAGES:-"host aarch64 armhf fuzz hil"}
 declare -a results=()
