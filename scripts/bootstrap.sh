@@ -6,6 +6,7 @@ set -euo pipefail
 PACKAGES=(
   # build
   build-essential cmake ninja-build pkg-config git ccache clang clang-format libclang-rt-14-dev xxd
+  curl
   # cross builds for the edge boards, tested under qemu-user
   g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user
   # test and benchmark frameworks (googletest = sources, built per target)
