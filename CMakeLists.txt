@@ -36,6 +36,7 @@ foreach(part IN ITEMS entropy hal edge_fw)
 endforeach()
 if(EDGEGRASP_BUILD_SERVER AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt")
   add_subdirectory(server)
+  add_subdirectory(demo)
 endif()
 
 if(EDGEGRASP_DEVELOPER_MODE)

@@ -27,6 +27,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -73,120 +74,138 @@ struct Shared {
   Clock::time_point stop_at;
 };
 
+// One robot's connection state. The reader and the writer coroutines share it through a
+// shared_ptr, so neither can outlive it; both run on the robot's strand, never at the same time.
+struct Robot {
+  Robot(asio::any_io_executor ex, asio::ssl::context& tls) : stream(ex, tls), wake(ex) {}
+  asio::ssl::stream<tcp::socket> stream;
+  asio::steady_timer wake;
+  ep::Parser parser{ep::Limits{ep::kMaxPayloadCeiling}};
+  std::array<std::uint8_t, 16384> buf{};
+  std::map<std::uint32_t, Clock::time_point> in_flight;
+  std::vector<double> latency_ms;
+  std::uint64_t sent = 0, answered = 0, errors = 0;
+  bool done = false, accepted = false, reader_finished = false;
+};
+
+// Handles one parsed message; returns false when the connection is over.
+bool on_message(Robot& r, const ep::Message& m) {
+  if (const auto* ack = std::get_if<ep::HelloAck>(&m)) {
+    r.accepted = ack->status == ep::ErrorCode::kOk;
+    if (!r.accepted) ++r.errors;
+    return r.accepted;
+  }
+  if (const auto* g = std::get_if<ep::Grasps>(&m)) {
+    const auto it = r.in_flight.find(g->frame_seq);
+    if (it != r.in_flight.end()) {
+      r.latency_ms.push_back(
+          std::chrono::duration<double, std::milli>(Clock::now() - it->second).count());
+      r.in_flight.erase(r.in_flight.begin(), std::next(it));  // older ones were dropped
+      ++r.answered;
+    }
+    return true;
+  }
+  if (std::holds_alternative<ep::Error>(m)) {
+    ++r.errors;
+    return false;
+  }
+  return !std::holds_alternative<ep::Bye>(m);
+}
+
+awaitable<void> read_loop(std::shared_ptr<Robot> r) {
+  try {
+    while (!r->done) {
+      const auto n = co_await r->stream.async_read_some(asio::buffer(r->buf), use_awaitable);
+      std::span<const std::uint8_t> in(r->buf.data(), n);
+      while (!in.empty() && !r->done) {
+        const auto ev = r->parser.next(in);
+        if (ev.kind == ep::ParseEvent::Kind::kNeedMore) break;
+        if (ev.kind == ep::ParseEvent::Kind::kError) {
+          ++r->errors;
+          r->done = true;
+        } else if (!on_message(*r, r->parser.message().message)) {
+          r->done = true;
+        }
+      }
+      r->wake.cancel();
+    }
+  } catch (const std::exception&) {
+    r->done = true;  // closed by the peer or by the writer at the end of the run
+  }
+}
+
+// Waits on the robot's timer until `until` or until something cancels it.
+awaitable<void> nap(Robot& r, Clock::time_point until) {
+  r.wake.expires_at(until);
+  boost::system::error_code ec;
+  co_await r.wake.async_wait(asio::redirect_error(use_awaitable, ec));
+}
+
 awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
   auto executor = co_await asio::this_coro::executor;
   const auto& device = s.devices[static_cast<std::size_t>(index) % s.devices.size()];
-  asio::ssl::stream<tcp::socket> stream(executor, tls);
-  ep::Parser parser(ep::Limits{ep::kMaxPayloadCeiling});
-  std::array<std::uint8_t, 16384> buf{};
-  std::map<std::uint32_t, Clock::time_point> in_flight;
-  std::uint64_t local_errors = 0;
-  std::vector<double> lat;
-  std::uint64_t sent = 0, answered = 0;
+  auto r = std::make_shared<Robot>(executor, tls);
   try {
     tcp::resolver resolver(executor);
     const auto eps =
         co_await resolver.async_resolve(s.o.host, std::to_string(s.o.port), use_awaitable);
-    co_await asio::async_connect(stream.next_layer(), eps, use_awaitable);
-    stream.next_layer().set_option(tcp::no_delay(true));
-    co_await stream.async_handshake(asio::ssl::stream_base::client, use_awaitable);
+    co_await asio::async_connect(r->stream.next_layer(), eps, use_awaitable);
+    r->stream.next_layer().set_option(tcp::no_delay(true));
+    co_await r->stream.async_handshake(asio::ssl::stream_base::client, use_awaitable);
     std::uint32_t seq = 0;
     auto hello = s.hello_template;
     hello.device_id = device;
-    co_await asio::async_write(stream, asio::buffer(ep::encode({++seq, hello})), use_awaitable);
+    co_await asio::async_write(r->stream, asio::buffer(ep::encode({++seq, hello})),
+                               use_awaitable);
 
-    // One reader and one writer on the same (implicit, single-threaded per robot) strand.
-    bool done = false, accepted = false;
-    asio::steady_timer wake(executor);
-    auto reader = [&]() -> awaitable<void> {
-      try {
-        while (!done) {
-          const auto n = co_await stream.async_read_some(asio::buffer(buf), use_awaitable);
-          std::span<const std::uint8_t> in(buf.data(), n);
-          while (!in.empty()) {
-            auto ev = parser.next(in);
-            if (ev.kind == ep::ParseEvent::Kind::kNeedMore) break;
-            if (ev.kind == ep::ParseEvent::Kind::kError) {
-              ++local_errors;
-              done = true;
-              break;
-            }
-            auto& m = parser.message().message;
-            if (auto* ack = std::get_if<ep::HelloAck>(&m)) {
-              accepted = ack->status == ep::ErrorCode::kOk;
-              if (!accepted) {
-                ++local_errors;
-                done = true;
-              }
-            } else if (auto* g = std::get_if<ep::Grasps>(&m)) {
-              const auto it = in_flight.find(g->frame_seq);
-              if (it != in_flight.end()) {
-                lat.push_back(
-                    std::chrono::duration<double, std::milli>(Clock::now() - it->second).count());
-                in_flight.erase(in_flight.begin(), std::next(it));  // older ones were dropped
-                ++answered;
-              }
-            } else if (std::holds_alternative<ep::Error>(m)) {
-              ++local_errors;
-              done = true;
-            } else if (std::holds_alternative<ep::Bye>(m)) {
-              done = true;
-            }
-            wake.cancel();
-          }
-        }
-      } catch (const std::exception&) {
-        done = true;
-      }
-      wake.cancel();
-    };
-    asio::co_spawn(executor, reader(), asio::detached);
-    while (!accepted && !done) {
-      wake.expires_after(std::chrono::seconds(10));
-      boost::system::error_code ec;
-      co_await wake.async_wait(asio::redirect_error(use_awaitable, ec));
+    asio::co_spawn(executor, read_loop(r), [r](const std::exception_ptr&) {
+      r->reader_finished = true;
+      r->done = true;
+      r->wake.cancel();
+    });
+    const auto hello_deadline = Clock::now() + std::chrono::seconds(10);
+    while (!r->accepted && !r->done && Clock::now() < hello_deadline) co_await nap(*r, hello_deadline);
+    if (!r->accepted && !r->done) {
+      ++r->errors;  // no HELLO_ACK in time
+      r->done = true;
     }
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / s.o.fps));
     auto next = Clock::now();
-    while (!done && Clock::now() < s.stop_at) {
-      if (s.o.closed_loop && !in_flight.empty()) {
-        wake.expires_at(s.stop_at);
-      } else {
-        const auto this_seq = ++seq;
-        in_flight[this_seq] = Clock::now();
-        ++sent;
-        co_await asio::async_write(stream, asio::buffer(ep::encode({this_seq, s.frame})),
-                                   use_awaitable);
-        if (s.o.closed_loop) continue;
-        next += period;
-        wake.expires_at(next);
+    while (!r->done && Clock::now() < s.stop_at) {
+      if (s.o.closed_loop && !r->in_flight.empty()) {
+        co_await nap(*r, s.stop_at);  // the reader wakes us when the answer arrives
+        continue;
       }
-      boost::system::error_code ec;
-      co_await wake.async_wait(asio::redirect_error(use_awaitable, ec));
+      const auto this_seq = ++seq;
+      r->in_flight[this_seq] = Clock::now();
+      ++r->sent;
+      co_await asio::async_write(r->stream, asio::buffer(ep::encode({this_seq, s.frame})),
+                                 use_awaitable);
+      if (s.o.closed_loop) continue;
+      next += period;
+      co_await nap(*r, next);
     }
-    if (!done) {
-      co_await asio::async_write(stream, asio::buffer(ep::encode({++seq, ep::Bye{}})),
+    if (!r->done) {
+      // BYE: the server finishes what it has in flight, answers BYE and closes.
+      co_await asio::async_write(r->stream, asio::buffer(ep::encode({++seq, ep::Bye{}})),
                                  use_awaitable);
       const auto give_up = Clock::now() + std::chrono::seconds(20);
-      while (!done && Clock::now() < give_up) {
-        wake.expires_after(std::chrono::milliseconds(100));
-        boost::system::error_code ec;
-        co_await wake.async_wait(asio::redirect_error(use_awaitable, ec));
-      }
+      while (!r->done && Clock::now() < give_up) co_await nap(*r, give_up);
     }
-    boost::system::error_code ignored;
-    stream.next_layer().close(ignored);
   } catch (const std::exception& e) {
     const std::lock_guard lock(s.stats.mutex);
     ++s.stats.connect_failures;
     fmt::print(stderr, "robot {} ({}): {}\n", index, device, e.what());
   }
+  r->done = true;
+  boost::system::error_code ignored;
+  r->stream.next_layer().close(ignored);  // ends a pending read; the reader holds its own ref
   const std::lock_guard lock(s.stats.mutex);
-  s.stats.latency_ms.insert(s.stats.latency_ms.end(), lat.begin(), lat.end());
-  s.stats.sent += sent;
-  s.stats.answered += answered;
-  s.stats.errors += local_errors;
+  s.stats.latency_ms.insert(s.stats.latency_ms.end(), r->latency_ms.begin(), r->latency_ms.end());
+  s.stats.sent += r->sent;
+  s.stats.answered += r->answered;
+  s.stats.errors += r->errors;
 }
 
 double percentile(std::vector<double>& v, double p) {

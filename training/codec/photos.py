@@ -2,6 +2,9 @@
 
 Train and test never share a scene: stereo pairs and near-duplicates sit on the same side. The test
 split is fixed by name here, never by chance, so every run evaluates on the same held-out photos.
+
+The codec also trains on synthetic grasp scenes (the images it carries in use), made by the
+edgegrasp-scenes generator at seeds of their own: the detector's held-out seeds are never used.
 """
 
 from __future__ import annotations
@@ -49,3 +52,24 @@ def load_split(split: str) -> list[tuple[str, np.ndarray]]:
     """[(name, rgb)] for "train" or "test"; missing files are an error, not silently skipped."""
     names = {"train": TRAIN, "test": TEST}[split]
     return [(name, load_rgb(os.path.join(folder, name))) for folder, name in names]
+
+
+# name: (seed, objects); the seeds are distinct from every detector set (training.detector.synthetic).
+SCENE_SETS = {"train": (3001, "1-10"), "test": (9003, "3-10")}
+
+
+def load_scenes(split: str, count: int) -> list[tuple[str, np.ndarray]]:
+    """[(name, rgb)] of `count` synthetic 320x240 grasp scenes, generated once into the data cache."""
+    if count <= 0:
+        return []
+    from training.detector import synthetic
+
+    seed, objects = SCENE_SETS[split]
+    out = synthetic.CACHE / f"codec_scenes_{split}_{count}"
+    files = sorted(out.glob("pcd*r.png"))
+    if len(files) != count:
+        synthetic.generate(out, count, seed, objects)
+        files = sorted(out.glob("pcd*r.png"))
+    if len(files) != count:
+        raise RuntimeError(f"{out}: expected {count} scenes, found {len(files)}")
+    return [(f.name, load_rgb(str(f))) for f in files]

@@ -49,11 +49,14 @@ def parse_args(argv=None):
     ap.add_argument("--eval-every", type=float, default=1800.0, help="seconds")
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--scenes", type=int, default=32,
+                    help="synthetic grasp scenes added to the training photos (0: photos only)")
     ap.add_argument("--smoke", action="store_true", help="3 steps on 32² crops, into a temp dir")
     args = ap.parse_args(argv)
     if args.smoke:
         args.steps, args.batch, args.crop, args.adv_start = 3, 2, 32, 1
         args.eval_every = 0.0
+        args.scenes = 0
     return args
 
 
@@ -150,12 +153,13 @@ def main(argv=None) -> int:
     device = torch.device(args.device)
     deltas = [float(d) for d in args.deltas.split(",")]
 
-    from .photos import load_split
+    from .photos import load_scenes, load_split
     if args.smoke and args.ckpt_dir == "training/checkpoints/codec":
         import tempfile
         args.ckpt_dir = tempfile.mkdtemp(prefix="codec_smoke_")  # never touch the real run
     train_images = [im for _, im in load_split("train")]
     test_images = [im for _, im in load_split("test")]
+    scene_images = [im for _, im in load_scenes("train", args.scenes)]
     os.makedirs(args.ckpt_dir, exist_ok=True)
     ckpt_path = os.path.join(args.ckpt_dir, "latest.pt")
     log_path = os.path.join(args.ckpt_dir, "train_log.csv")
@@ -182,7 +186,9 @@ def main(argv=None) -> int:
             for _ in range(5):
                 codec.enc(crops.batch(args.batch).to(device))
 
-    crops = Crops(train_images, args.crop, args.seed + step)
+    # The KLT start is fitted on photos only (a resumed run keeps its basis); the crops mix in the
+    # scenes, so each step draws a photo or a scene in proportion to their counts.
+    crops = Crops(train_images + scene_images, args.crop, args.seed + step)
     new_log = not os.path.exists(log_path)
     log = open(log_path, "a", newline="")
     writer = csv.writer(log)

@@ -27,7 +27,11 @@ def find_scenes_binary() -> str:
     env = os.environ.get("EDGEGRASP_SCENES")
     if env:
         return env
-    for build in sorted((REPO / "build").glob("*/")):
+    # A release build first: sanitizer and fuzzer builds need their runtimes preloaded.
+    builds = sorted((REPO / "build").glob("*/"), key=lambda b: (b.name != "release", b.name))
+    for build in builds:
+        if build.name in ("dev", "fuzz"):
+            continue
         for cand in build.rglob("edgegrasp-scenes"):
             if cand.is_file() and os.access(cand, os.X_OK):
                 return str(cand)

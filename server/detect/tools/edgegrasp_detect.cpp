@@ -9,32 +9,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "draw_grasp.hpp"
 #include "rgb_tensor.hpp"
 #include "torch_grasp_detector.hpp"
 
 namespace det = edgegrasp::server::detect;
 
-namespace {
-
-void draw_grasp(cv::Mat& img, const det::Grasp& g) {
-  const auto angle = static_cast<double>(g.angle);
-  const auto cx = static_cast<double>(g.cx);
-  const auto cy = static_cast<double>(g.cy);
-  const double ux = std::cos(angle), uy = std::sin(angle);
-  const double vx = -uy, vy = ux;
-  const double hw = 0.5 * static_cast<double>(g.width), hh = 0.5 * static_cast<double>(g.height);
-  auto pt = [&](double a, double b) {
-    return cv::Point2d(cx + a * hw * ux + b * hh * vx, cy + a * hw * uy + b * hh * vy);
-  };
-  const cv::Point2d p0 = pt(-1, -1), p1 = pt(1, -1), p2 = pt(1, 1), p3 = pt(-1, 1);
-  const cv::Scalar red(0, 0, 255), blue(255, 0, 0);  // BGR
-  cv::line(img, p0, p1, red, 1, cv::LINE_AA);
-  cv::line(img, p2, p3, red, 1, cv::LINE_AA);
-  cv::line(img, p1, p2, blue, 2, cv::LINE_AA);
-  cv::line(img, p3, p0, blue, 2, cv::LINE_AA);
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Detect grasps in an image with the two-stage detector"};
@@ -74,7 +54,7 @@ int main(int argc, char** argv) {
     }
     if (!out_path.empty()) {
       for (int i = std::min<int>(draw, static_cast<int>(trace.grasps.size())) - 1; i >= 0; --i) {
-        draw_grasp(bgr, trace.grasps[static_cast<std::size_t>(i)]);
+        det::tools::draw_grasp(bgr, trace.grasps[static_cast<std::size_t>(i)]);
       }
       if (!cv::imwrite(out_path, bgr)) throw std::runtime_error("cannot write " + out_path);
     }

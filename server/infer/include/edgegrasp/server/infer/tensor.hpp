@@ -23,7 +23,8 @@ struct Tensor {
   [[nodiscard]] std::string shape_string() const {
     std::string out = "[";
     for (std::size_t i = 0; i < shape.size(); ++i) {
-      out += (i ? "," : "") + std::to_string(shape[i]);
+      if (i > 0) out += ',';
+      out += std::to_string(shape[i]);
     }
     return out + "]";
   }
