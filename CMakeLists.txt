@@ -18,6 +18,7 @@ option(EDGEGRASP_BUILD_BENCH "Build Google Benchmark targets (developer mode)" O
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(EdgegraspWarnings)
+include(EdgegraspAllocator)
 if(EDGEGRASP_DEVELOPER_MODE)
   enable_testing()
   include(EdgegraspTesting)

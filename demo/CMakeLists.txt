@@ -10,3 +10,4 @@ add_executable(edgegrasp-demo-client edgegrasp_demo_client.cpp)
 target_link_libraries(edgegrasp-demo-client PRIVATE
   edgegrasp::edge_fw edgegrasp::server_client edgegrasp_detect_tools CLI11::CLI11 fmt::fmt
   edgegrasp::warnings)
+edgegrasp_use_tcmalloc(edgegrasp-demo-client)

@@ -54,6 +54,7 @@ struct Options {
   double fps = 2.0;
   double seconds = 30.0;
   bool closed_loop = false;
+  bool sync = false;
   int server_pid = 0;
   int io_threads = 1;
   std::string label = "run";
@@ -147,16 +148,19 @@ awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
   auto r = std::make_shared<Robot>(executor, tls);
   try {
     tcp::resolver resolver(executor);
-    const auto eps =
-        co_await resolver.async_resolve(s.o.host, std::to_string(s.o.port), use_awaitable);
+    // GCC 12 destroys some temporaries of a co_await full-expression twice: every buffer and
+    // string an awaited operation uses is a named local here.
+    const std::string port = std::to_string(s.o.port);
+    const auto eps = co_await resolver.async_resolve(s.o.host, port, use_awaitable);
     co_await asio::async_connect(r->stream.next_layer(), eps, use_awaitable);
     r->stream.next_layer().set_option(tcp::no_delay(true));
     co_await r->stream.async_handshake(asio::ssl::stream_base::client, use_awaitable);
     std::uint32_t seq = 0;
     auto hello = s.hello_template;
     hello.device_id = device;
-    co_await asio::async_write(r->stream, asio::buffer(ep::encode({++seq, hello})),
-                               use_awaitable);
+    const ep::Envelope hello_env{++seq, hello};
+    const auto hello_bytes = ep::encode(hello_env);
+    co_await asio::async_write(r->stream, asio::buffer(hello_bytes), use_awaitable);
 
     asio::co_spawn(executor, read_loop(r), [r](const std::exception_ptr&) {
       r->reader_finished = true;
@@ -171,7 +175,13 @@ awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
     }
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / s.o.fps));
+    // Robots are not synchronised in the field: robot i starts i/K of a period late (open loop
+    // only; --sync starts them all at once, the worst case for latency).
     auto next = Clock::now();
+    if (!s.o.closed_loop && !s.o.sync) {
+      next += std::chrono::duration_cast<Clock::duration>(period * index / s.o.robots);
+      while (!r->done && Clock::now() < next) co_await nap(*r, next);
+    }
     while (!r->done && Clock::now() < s.stop_at) {
       if (s.o.closed_loop && !r->in_flight.empty()) {
         co_await nap(*r, s.stop_at);  // the reader wakes us when the answer arrives
@@ -180,16 +190,17 @@ awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
       const auto this_seq = ++seq;
       r->in_flight[this_seq] = Clock::now();
       ++r->sent;
-      co_await asio::async_write(r->stream, asio::buffer(ep::encode({this_seq, s.frame})),
-                                 use_awaitable);
+      const auto frame_bytes = ep::encode(ep::Envelope{this_seq, s.frame});
+      co_await asio::async_write(r->stream, asio::buffer(frame_bytes), use_awaitable);
       if (s.o.closed_loop) continue;
       next += period;
-      co_await nap(*r, next);
+      // The reader cancels the timer on every answer: sleep again until the frame is due.
+      while (!r->done && Clock::now() < next) co_await nap(*r, next);
     }
     if (!r->done) {
       // BYE: the server finishes what it has in flight, answers BYE and closes.
-      co_await asio::async_write(r->stream, asio::buffer(ep::encode({++seq, ep::Bye{}})),
-                                 use_awaitable);
+      const auto bye_bytes = ep::encode(ep::Envelope{++seq, ep::Bye{}});
+      co_await asio::async_write(r->stream, asio::buffer(bye_bytes), use_awaitable);
       const auto give_up = Clock::now() + std::chrono::seconds(20);
       while (!r->done && Clock::now() < give_up) co_await nap(*r, give_up);
     }
@@ -249,6 +260,7 @@ int main(int argc, char** argv) {
   app.add_option("--fps", o.fps)->check(CLI::Range(0.1, 1000.0));
   app.add_option("--seconds", o.seconds)->check(CLI::Range(0.5, 600.0));
   app.add_flag("--closed-loop", o.closed_loop, "send the next frame when the answer arrives");
+  app.add_flag("--sync", o.sync, "open loop: every robot sends at the same instants");
   app.add_option("--server-pid", o.server_pid, "report this process's peak RSS");
   app.add_option("--io-threads", o.io_threads)->check(CLI::Range(1, 8));
   app.add_option("--label", o.label);
@@ -302,7 +314,8 @@ int main(int argc, char** argv) {
   const double p50 = percentile(st.latency_ms, 50), p95 = percentile(st.latency_ms, 95),
                p99 = percentile(st.latency_ms, 99);
   fmt::print("{}: robots {} fps {} {} seconds {:.1f}\n", o.label, o.robots, o.fps,
-             o.closed_loop ? "closed-loop" : "open-loop", wall);
+             o.closed_loop ? "closed-loop" : (o.sync ? "open-loop synchronised" : "open-loop"),
+             wall);
   fmt::print("{}: sent {} answered {} dropped {} errors {} connect_failures {}\n", o.label, st.sent,
              st.answered, st.sent - st.answered, st.errors, st.connect_failures);
   fmt::print("{}: throughput {:.2f} frames/s\n", o.label, static_cast<double>(st.answered) / wall);

@@ -2,7 +2,8 @@
 # Whole-system load benchmark of edgegrasp-server on loopback (issue 7's targets):
 #   baseline  1 robot, closed loop (one frame in flight, batch 1): the unbatched fps
 #   batched   8 robots, closed loop: throughput with dynamic batching; ratio vs baseline
-#   latency   8 robots x 2 fps, open loop: p50/p95/p99 (target p99 <= 150 ms)
+#   latency   8 robots x 2 fps, open loop, phases spread over the period: p50/p95/p99 (target
+#             p99 <= 150 ms); latency-sync: the same with all robots sending at the same instants
 #   soak      64 robots x 1 fps for 60 s: zero protocol errors; server peak RSS
 # Usage: bench/server/run_load.sh BUILD_DIR [--quick] [--backend torch|opencv]
 # Needs BUILD_DIR/server/app/edgegrasp-server, BUILD_DIR/bench/server/edgegrasp-loadgen and
@@ -51,6 +52,7 @@ s=30; soak=60; [[ $quick -eq 1 ]] && { s=8; soak=10; }
 "$loadgen" "${common[@]}" --devices robot-1 --robots 1 --closed-loop --seconds "$s" --label baseline | tee "$work/baseline.txt"
 "$loadgen" "${common[@]}" --devices "$all" --robots 8 --closed-loop --seconds "$s" --label batched | tee "$work/batched.txt"
 "$loadgen" "${common[@]}" --devices "$all" --robots 8 --fps 2 --seconds "$s" --label latency
+"$loadgen" "${common[@]}" --devices "$all" --robots 8 --fps 2 --sync --seconds "$s" --label latency-sync
 "$loadgen" "${common[@]}" --devices "$all" --robots 64 --fps 1 --seconds "$soak" --label soak
 
 base=$(awk '/throughput/ {print $3}' "$work/baseline.txt")

@@ -7,3 +7,4 @@ add_executable(edgegrasp-server main.cpp)
 target_link_libraries(edgegrasp-server PRIVATE
   edgegrasp::server_net edgegrasp::server_infer edgegrasp::server_metrics edgegrasp::detect
   CLI11::CLI11 spdlog::spdlog Boost::headers edgegrasp::warnings)
+edgegrasp_use_tcmalloc(edgegrasp-server)

@@ -20,19 +20,20 @@ std::vector<int> by_descending_score(std::span<const float> scores) {
 }  // namespace
 
 std::vector<int> nms(std::span<const Box> boxes, std::span<const float> scores,
-                     float iou_threshold) {
-  return batched_nms(boxes, scores, {}, iou_threshold);
+                     float iou_threshold, std::size_t max_keep) {
+  return batched_nms(boxes, scores, {}, iou_threshold, max_keep);
 }
 
 std::vector<int> batched_nms(std::span<const Box> boxes, std::span<const float> scores,
-                             std::span<const int> classes, float iou_threshold) {
+                             std::span<const int> classes, float iou_threshold,
+                             std::size_t max_keep) {
   if (boxes.size() != scores.size() || (!classes.empty() && classes.size() != boxes.size())) {
     throw std::invalid_argument("nms: boxes, scores and classes differ in length");
   }
   const std::vector<int> order = by_descending_score(scores);
   std::vector<char> suppressed(boxes.size(), 0);
   std::vector<int> keep;
-  for (std::size_t oi = 0; oi < order.size(); ++oi) {
+  for (std::size_t oi = 0; oi < order.size() && keep.size() < max_keep; ++oi) {
     const auto i = static_cast<std::size_t>(order[oi]);
     if (suppressed[i] != 0) continue;
     keep.push_back(order[oi]);

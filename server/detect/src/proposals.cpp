@@ -55,9 +55,10 @@ std::vector<Proposal> make_proposals(const DetectorParams& p, std::span<const fl
     boxes.push_back(b);
     scores.push_back(1.0F / (1.0F + std::exp(-logit_of(idx))));
   }
-  const std::vector<int> keep = nms(boxes, scores, p.rpn_nms_iou);
+  const auto top_n = static_cast<std::size_t>(std::max(0, p.post_nms_top_n));
+  const std::vector<int> keep = nms(boxes, scores, p.rpn_nms_iou, top_n);
   std::vector<Proposal> out;
-  const auto n = std::min(keep.size(), static_cast<std::size_t>(std::max(0, p.post_nms_top_n)));
+  const auto n = std::min(keep.size(), top_n);
   out.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto j = static_cast<std::size_t>(keep[i]);

@@ -25,3 +25,5 @@ target_compile_definitions(edgegrasp-detect PRIVATE
 target_link_libraries(edgegrasp-detect PRIVATE edgegrasp_detect_tools edgegrasp::warnings)
 add_executable(edgegrasp-eval-grasps edgegrasp_eval_grasps.cpp)
 target_link_libraries(edgegrasp-eval-grasps PRIVATE edgegrasp_detect_tools edgegrasp::warnings)
+edgegrasp_use_tcmalloc(edgegrasp-detect)
+edgegrasp_use_tcmalloc(edgegrasp-eval-grasps)

@@ -1,10 +1,13 @@
 // Hand-made cases for anchors, box coding, NMS, ROI Align, grasp decoding and the parameters file.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <random>
 
 #include "edgegrasp/server/detect/anchors.hpp"
 #include "edgegrasp/server/detect/box_coder.hpp"
@@ -60,6 +63,9 @@ TEST(Nms, SuppressesOverlapsAboveThresholdOnly) {
   // Per class, box 3 cannot suppress box 0.
   const std::vector<int> classes{1, 1, 1, 2};
   EXPECT_EQ(det::batched_nms(boxes, scores, classes, 0.3F), (std::vector<int>{3, 0, 2}));
+  // A bound keeps the unbounded result's prefix.
+  EXPECT_EQ(det::batched_nms(boxes, scores, classes, 0.3F, 2), (std::vector<int>{3, 0}));
+  EXPECT_EQ(det::batched_nms(boxes, scores, classes, 0.3F, 0), (std::vector<int>{}));
 }
 
 TEST(RoiAlign, LinearFeatureGivesTheBinCentres) {
@@ -82,6 +88,42 @@ TEST(RoiAlign, LinearFeatureGivesTheBinCentres) {
   EXPECT_NEAR(out[2], 2.5F, 1e-5);
   std::vector<float> wrong(3);
   EXPECT_THROW(det::roi_align(p, {f, 1, h, w}, rois, wrong), std::invalid_argument);
+}
+
+// The optimized ROI Align (taps computed once per ROI) against the plain per-channel reference,
+// bit for bit, on random features and ROIs that reach past every border, for both roi_aligned
+// settings and both sampling rules (fixed ratio and adaptive).
+TEST(RoiAlign, MatchesTheReferenceBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> value(-3.0F, 3.0F), coord(-40.0F, 360.0F);
+  const int channels = 5, h = 15, w = 20;
+  std::vector<float> f(static_cast<std::size_t>(channels * h * w));
+  for (auto& v : f) v = value(rng);
+  std::vector<det::Box> rois;
+  for (int i = 0; i < 40; ++i) {
+    float x1 = coord(rng), x2 = coord(rng), y1 = coord(rng) * 0.75F, y2 = coord(rng) * 0.75F;
+    if (x2 < x1) std::swap(x1, x2);
+    if (y2 < y1) std::swap(y1, y2);
+    rois.push_back({x1, y1, x2, y2});
+  }
+  rois.push_back({100, 100, 100, 100});  // degenerate
+  for (const bool aligned : {true, false}) {
+    for (const int ratio : {2, 0}) {
+      det::DetectorParams p;
+      p.feature_stride = 16;
+      p.roi_size = 7;
+      p.roi_sampling_ratio = ratio;
+      p.roi_aligned = aligned;
+      std::vector<float> fast(det::roi_align_output_size(p, rois.size(), channels));
+      std::vector<float> ref(fast.size());
+      det::roi_align(p, {f, channels, h, w}, rois, fast);
+      det::roi_align_reference(p, {f, channels, h, w}, rois, ref);
+      ASSERT_EQ(std::memcmp(fast.data(), ref.data(), fast.size() * sizeof(float)), 0)
+          << "aligned " << aligned << " ratio " << ratio;
+      EXPECT_GT(std::count_if(fast.begin(), fast.end(), [](float v) { return v != 0.0F; }),
+                static_cast<std::ptrdiff_t>(fast.size() / 2));
+    }
+  }
 }
 
 TEST(GraspDecoder, DropsNonGraspAndUsesTheWinningClassDeltas) {

@@ -16,7 +16,11 @@ struct FeatureMap {
 // Floats the output needs: rois * channels * roi_size^2 (the caller owns the buffer).
 std::size_t roi_align_output_size(const DetectorParams& p, std::size_t rois, int channels);
 // out: [rois, channels, roi_size, roi_size]. Throws std::invalid_argument on size mismatches.
+// roi_align computes each ROI's sampling taps once for all channels; roi_align_reference is the
+// plain per-channel loop it is tested against (bit-identical results).
 void roi_align(const DetectorParams& p, const FeatureMap& features, std::span<const Box> rois,
                std::span<float> out);
+void roi_align_reference(const DetectorParams& p, const FeatureMap& features,
+                         std::span<const Box> rois, std::span<float> out);
 
 }  // namespace edgegrasp::server::detect
