@@ -14,3 +14,8 @@ target_compile_definitions(e2e_server_test PRIVATE
   EDGEGRASP_ENCODE_BIN="$<TARGET_FILE:edgegrasp-encode>"
   EDGEGRASP_PROMTOOL="$<IF:$<BOOL:${PROMTOOL}>,${PROMTOOL},>"
   EDGEGRASP_HAS_TORCH=$<BOOL:${EDGEGRASP_SERVER_TORCH}>)
+if(TARGET edgegrasp-demo-client)
+  add_dependencies(e2e_server_test edgegrasp-demo-client)
+  target_compile_definitions(e2e_server_test PRIVATE
+    EDGEGRASP_DEMO_CLIENT_BIN="$<TARGET_FILE:edgegrasp-demo-client>")
+endif()

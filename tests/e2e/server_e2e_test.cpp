@@ -414,3 +414,38 @@ TEST(E2E, PublicDecoder_ReconstructsCapturedLatent) {
   EXPECT_GT(psnr, 20.0) << "PSNR " << psnr;
   RecordProperty("psnr_db", std::to_string(psnr));
 }
+
+#ifdef EDGEGRASP_DEMO_CLIENT_BIN
+// Given the server with TLS and the robot side of `make demo`, when the demo client encodes two
+// shipped sample scenes with the int8 encoder and sends them, then it exits 0 having printed one
+// line per frame (bytes, latency, grasps, the rectangle metric) and written an annotated image of
+// each scene.
+TEST(E2E, DemoClient_EncodesScenesSendsThemAndDrawsTheGrasps) {
+  ServerProcess server;
+  const auto scenes = work_dir() / "demo-scenes";
+  const auto out = work_dir() / "demo-out";
+  fs::create_directories(scenes);
+  for (const char* stem : {"pcd0000", "pcd0001"}) {
+    for (const char* suffix : {"r.png", "cpos.txt"}) {
+      fs::copy_file(kSrc + "/demo/scenes/" + stem + suffix, scenes / (std::string(stem) + suffix),
+                    fs::copy_options::overwrite_existing);
+    }
+  }
+  const auto& pki = edgegrasp::test::test_pki_dir();
+  const auto [rc, log] = run_capture(
+      std::string(EDGEGRASP_DEMO_CLIENT_BIN) + " --port " + std::to_string(server.port()) +
+      " --ca " + pki + "/ca.crt --cert " + pki + "/devices/robot-1.crt --key " + pki +
+      "/devices/robot-1.key --device robot-1 --egm " + kEgm + " --scenes " + scenes.string() +
+      " --out " + out.string() + " --label e2e");
+  ASSERT_EQ(rc, 0) << log;
+  EXPECT_NE(log.find("[e2e] pcd0000r.png: "), std::string::npos) << log;
+  EXPECT_NE(log.find("[e2e] pcd0001r.png: "), std::string::npos) << log;
+  EXPECT_NE(log.find("B on the wire"), std::string::npos) << log;
+  EXPECT_NE(log.find("[e2e] 2 frames: mean "), std::string::npos) << log;
+  for (const char* stem : {"pcd0000", "pcd0001"}) {
+    const auto image = out / (std::string(stem) + "r_e2e.png");
+    ASSERT_TRUE(fs::exists(image)) << image;
+    EXPECT_GT(fs::file_size(image), 10000U);
+  }
+}
+#endif
