@@ -1,0 +1,159 @@
+// Server-side inference per frame at 320x240: rANS decode of a real latent (a sample scene encoded
+// by the edge firmware's int8 encoder) -> the learned decoder -> the two-stage grasp detector (both
+// graphs plus server/detect's proposals, ROI Align and grasp decoding), on each backend, batch 1
+// and batch 4. items/s = frames/s. Ratios printed at the end, each against a baseline measured in
+// this same run:
+//   LibTorch vs OpenCV DNN (the benchmark that picks the server's default backend)
+//   batch 4 vs batch 1 on LibTorch (what dynamic batching buys on this CPU)
+//   decode+detect vs detect alone (the decoder's share)
+// Intra-op threads: EDGEGRASP_BENCH_THREADS (default 2, the target machine's cores).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "../common/ratio_reporter.hpp"
+#include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/server/detect/params.hpp"
+#include "edgegrasp/server/infer/backend.hpp"
+#include "edgegrasp/server/infer/codec_model.hpp"
+#include "edgegrasp/server/infer/frame_input.hpp"
+#include "edgegrasp/server/infer/two_stage_detector.hpp"
+
+namespace fs = std::filesystem;
+namespace ei = edgegrasp::server::infer;
+namespace ep = edgegrasp::protocol;
+namespace efw = edgegrasp::edge_fw;
+
+namespace {
+
+const fs::path kSrc = EDGEGRASP_SOURCE_DIR;
+const std::string kEgm = (kSrc / "models/codec/encoder_1.egm").string();
+constexpr int kH = 240, kW = 320;
+
+int threads() {
+  const char* env = std::getenv("EDGEGRASP_BENCH_THREADS");
+  return env != nullptr ? std::atoi(env) : 2;
+}
+
+// The frame a robot sends for demo/scenes/pcd0003r.png (a 5-object clutter scene).
+ep::Frame latent_frame() {
+  std::ifstream in(kEgm, std::ios::binary);
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                        std::istreambuf_iterator<char>()};
+  auto loaded = efw::model::load_model(bytes);
+  if (!loaded.model) throw std::runtime_error("model refused: " + loaded.describe());
+  const cv::Mat bgr = cv::imread((kSrc / "demo/scenes/pcd0003r.png").string(), cv::IMREAD_COLOR);
+  if (bgr.rows != kH || bgr.cols != kW) throw std::runtime_error("sample scene is not 320x240");
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  std::string err;
+  auto enc = efw::model::Encoder::create(*loaded.model, kH, kW, efw::kernels::best_isa(), &err);
+  if (!enc) throw std::runtime_error("encoder: " + err);
+  const auto latent = enc->encode({rgb.data, static_cast<std::size_t>(kH * kW * 3)});
+  std::vector<std::uint8_t> stream(efw::codec::max_bitstream_bytes(latent.size()));
+  const auto r = efw::codec::encode_latent(latent, loaded.model->tables, stream);
+  if (r.error != edgegrasp::entropy::Error::kOk) throw std::runtime_error("entropy coding failed");
+  const auto s = enc->latent_shape();
+  ep::Frame f;
+  f.scheme = ep::Scheme::kLatent;
+  f.channels = static_cast<std::uint16_t>(s.c);
+  f.height = static_cast<std::uint16_t>(s.h);
+  f.width = static_cast<std::uint16_t>(s.w);
+  f.image_height = kH;
+  f.image_width = kW;
+  f.scale = loaded.model->latent_step();
+  f.data.assign(stream.begin(), stream.begin() + static_cast<std::ptrdiff_t>(r.bytes));
+  return f;
+}
+
+// One backend kind's decoder and detector, loaded once per process.
+struct Stack {
+  std::unique_ptr<ei::Backend> decoder, detector_backend;
+  std::unique_ptr<ei::TwoStageDetector> detector;
+};
+
+Stack& stack(const std::string& kind) {
+  static std::map<std::string, Stack> stacks;
+  auto it = stacks.find(kind);
+  if (it != stacks.end()) return it->second;
+  const std::string ext = kind == "torch" ? ".pt" : ".onnx";
+  Stack s;
+  ei::BackendOptions dec;
+  dec.kind = kind;
+  dec.threads = threads();
+  dec.graphs[static_cast<std::size_t>(ei::Graph::kDecoder)] = {
+      (kSrc / ("models/codec/decoder_1" + ext)).string(), {"latent"}, {"rgb"}};
+  s.decoder = ei::make_backend(dec);
+  const fs::path dd = kSrc / "models/detector";
+  ei::BackendOptions det;
+  det.kind = kind;
+  det.threads = threads();
+  det.graphs[static_cast<std::size_t>(ei::Graph::kBackbone)] = {
+      (dd / ("backbone_rpn" + ext)).string(), {"image"}, {"features", "rpn_logits", "rpn_deltas"}};
+  det.graphs[static_cast<std::size_t>(ei::Graph::kRoiHead)] = {
+      (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
+  s.detector_backend = ei::make_backend(det);
+  s.detector = std::make_unique<ei::TwoStageDetector>(
+      *s.detector_backend, edgegrasp::server::detect::load_params(dd / "detector.cfg"));
+  return stacks.emplace(kind, std::move(s)).first->second;
+}
+
+// decode_too: the whole server path from the bitstream; else the detector on the reconstruction.
+void run(benchmark::State& state, const std::string& kind, bool decode_too) {
+  try {
+    auto& s = stack(kind);
+    const auto model = ei::load_codec_model(kEgm);
+    const auto frame = latent_frame();
+    const auto batch = static_cast<std::size_t>(state.range(0));
+    auto decode = [&] {
+      const ei::Tensor q = ei::latent_symbols(frame, model);
+      std::vector<const ei::Tensor*> parts(batch, &q);
+      const ei::Tensor in = ei::stack(parts);
+      return s.decoder->run(ei::Graph::kDecoder, std::span<const ei::Tensor>(&in, 1)).at(0);
+    };
+    const ei::Tensor decoded = decode();
+    std::size_t grasps = 0;
+    for (auto _ : state) {
+      const auto out = s.detector->detect(decode_too ? decode() : decoded);
+      grasps = out.at(0).size();
+      benchmark::DoNotOptimize(grasps);
+    }
+    state.SetItemsProcessed(state.iterations() * state.range(0));
+    state.counters["grasps"] = static_cast<double>(grasps);
+    state.counters["latent_bytes"] = static_cast<double>(frame.data.size());
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+  }
+}
+
+void BM_DecodeDetect_Torch(benchmark::State& s) { run(s, "torch", true); }
+void BM_DecodeDetect_OpenCV(benchmark::State& s) { run(s, "opencv", true); }
+void BM_Detect_Torch(benchmark::State& s) { run(s, "torch", false); }
+
+}  // namespace
+
+BENCHMARK(BM_DecodeDetect_Torch)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_DecodeDetect_OpenCV)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Detect_Torch)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  edgegrasp::bench::RatioReporter reporter({
+      {"BM_DecodeDetect_Torch/1", "BM_DecodeDetect_OpenCV/1"},
+      {"BM_DecodeDetect_Torch/4", "BM_DecodeDetect_Torch/1"},
+      {"BM_DecodeDetect_Torch/1", "BM_Detect_Torch/1"},
+  });
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  return 0;
+}
