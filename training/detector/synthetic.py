@@ -27,10 +27,10 @@ def find_scenes_binary() -> str:
     env = os.environ.get("EDGEGRASP_SCENES")
     if env:
         return env
-    # A release build first: sanitizer and fuzzer builds need their runtimes preloaded.
+    # A release build first (sanitizer builds are several times slower); never the fuzz build.
     builds = sorted((REPO / "build").glob("*/"), key=lambda b: (b.name != "release", b.name))
     for build in builds:
-        if build.name in ("dev", "fuzz"):
+        if build.name == "fuzz":
             continue
         for cand in build.rglob("edgegrasp-scenes"):
             if cand.is_file() and os.access(cand, os.X_OK):
@@ -45,9 +45,11 @@ def find_scenes_binary() -> str:
 def generate(out: pathlib.Path, count: int, seed: int, objects: str, binary: str | None = None,
              width: int = 320, height: int = 240) -> pathlib.Path:
     binary = binary or find_scenes_binary()
+    # The trainers preload tcmalloc; a sanitizer build of the generator must not inherit it.
+    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
     subprocess.run([binary, "--out", str(out), "--count", str(count), "--seed", str(seed),
                     "--objects", objects, "--width", str(width), "--height", str(height)],
-                   check=True, stdout=subprocess.DEVNULL)
+                   check=True, stdout=subprocess.DEVNULL, env=env)
     return out
 
 

@@ -1,0 +1,31 @@
+"""The grasp-accuracy-through-the-codec tool on two generated scenes (the C++ evaluator scores)."""
+import json
+import os
+
+import pytest
+
+from training.codec import grasp_accuracy
+
+pytestmark = pytest.mark.skipif(
+    not (os.environ.get("EDGEGRASP_EVAL_GRASPS") and os.environ.get("EDGEGRASP_SCENES")),
+    reason="needs the built edgegrasp-eval-grasps and edgegrasp-scenes (ctest sets both)")
+
+
+def test_tiny_run_scores_original_codec_and_jpeg_at_equal_bytes(tmp_path):
+    assert grasp_accuracy.main(["--tiny", "--out", str(tmp_path), "--threads", "1"]) == 0
+    res = json.load(open(tmp_path / "results.json"))
+    rows = res["sets"]["tiny"]["rows"]
+    assert res["sets"]["tiny"]["images"] == 2
+    assert set(rows) == {"original", "point0", "jpeg@point0"}
+    assert rows["original"]["bytes"] == 320 * 240 * 3
+    ours, jpeg = rows["point0"], rows["jpeg@point0"]
+    assert 0 < ours["bytes"] < rows["original"]["bytes"] / 10
+    # JPEG was searched to our byte budget: within 5 % unless the miss is counted.
+    assert jpeg["budget_misses"] > 0 or abs(jpeg["bytes"] - ours["bytes"]) <= 0.05 * ours["bytes"]
+    for r in rows.values():
+        assert 0.0 <= r["top1"] <= 100.0 and 0.0 <= r["per_object"] <= 100.0
+        assert r["top1_n"].endswith("/2")
+        assert int(r["per_object_n"].split("/")[1]) >= 4  # 2-3 objects per scene
+    table = (tmp_path / "table.md").read_text()
+    assert "| codec point 0" in table and "| original (raw RGB) |" in table
+    assert (tmp_path / "accuracy.png").stat().st_size > 1000
