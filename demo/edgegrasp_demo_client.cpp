@@ -77,8 +77,8 @@ cv::Mat load_rgb(const fs::path& path, int height, int width) {
   cv::Mat bgr = cv::imread(path.string(), cv::IMREAD_COLOR);
   if (bgr.empty()) throw std::runtime_error("cannot read image " + path.string());
   if (bgr.rows != height || bgr.cols != width) {
-    const double s = std::max(static_cast<double>(height) / bgr.rows,
-                              static_cast<double>(width) / bgr.cols);
+    const double s =
+        std::max(static_cast<double>(height) / bgr.rows, static_cast<double>(width) / bgr.cols);
     cv::resize(bgr, bgr, cv::Size(), s, s, cv::INTER_AREA);
     bgr = bgr(cv::Rect((bgr.cols - width) / 2, (bgr.rows - height) / 2, width, height)).clone();
   }
@@ -102,8 +102,8 @@ ep::Grasps await_grasps(ec::Client& client, std::uint32_t seq) {
       continue;  // an answer to an older frame (cannot happen in this closed loop)
     }
     if (auto* e = std::get_if<ep::Error>(&env->message)) {
-      throw std::runtime_error(fmt::format("server error {}: {}", static_cast<int>(e->code),
-                                           e->text));
+      throw std::runtime_error(
+          fmt::format("server error {}: {}", static_cast<int>(e->code), e->text));
     }
     if (std::holds_alternative<ep::Bye>(env->message)) throw std::runtime_error("server said BYE");
   }
@@ -140,7 +140,8 @@ int run(const Options& o) {
   const auto ack = client.hello(hello);
   if (ack.status != ep::ErrorCode::kOk) throw std::runtime_error("HELLO refused: " + ack.reason);
 
-  const std::size_t raw_bytes = static_cast<std::size_t>(o.height) * static_cast<std::size_t>(o.width) * 3;
+  const std::size_t raw_bytes =
+      static_cast<std::size_t>(o.height) * static_cast<std::size_t>(o.width) * 3;
   const std::string tag = o.label.empty() ? fs::path(o.egm).stem().string() : o.label;
   fmt::print("[{}] {} as {}: model {:016x}, latent {}x{}x{} (step {:.3g}), raw frame {} B\n", tag,
              o.egm, o.device, hello.model_id, shape.c, shape.h, shape.w,
@@ -180,23 +181,23 @@ int run(const Options& o) {
     for (const auto& g : answer.grasps) grasps.push_back(to_detect(g));
     const bool top1 = det::image_top1_correct(grasps, scene.truths);
     const auto per_object = det::per_object_correct(grasps, scene.truths);
-    fmt::print("[{}] {}: {} B on the wire ({:.3f} % of raw, {:.3f} bpp), encode {:.1f} ms, "
-               "round trip {:.1f} ms (server: queue {:.1f}, decode {:.1f}, detect {:.1f} ms), "
-               "{} grasps, top-1 {}, per-object {}/{}\n",
-               tag, scene.name, coded.bytes,
-               100.0 * static_cast<double>(coded.bytes) / static_cast<double>(raw_bytes),
-               8.0 * static_cast<double>(coded.bytes) / (o.height * o.width), encode_ms, rtt_ms,
-               answer.queue_us / 1000.0, answer.decode_us / 1000.0, answer.detect_us / 1000.0,
-               answer.grasps.size(), top1 ? "correct" : "wrong", per_object.correct,
-               per_object.objects);
+    fmt::print(
+        "[{}] {}: {} B on the wire ({:.3f} % of raw, {:.3f} bpp), encode {:.1f} ms, "
+        "round trip {:.1f} ms (server: queue {:.1f}, decode {:.1f}, detect {:.1f} ms), "
+        "{} grasps, top-1 {}, per-object {}/{}\n",
+        tag, scene.name, coded.bytes,
+        100.0 * static_cast<double>(coded.bytes) / static_cast<double>(raw_bytes),
+        8.0 * static_cast<double>(coded.bytes) / (o.height * o.width), encode_ms, rtt_ms,
+        answer.queue_us / 1000.0, answer.decode_us / 1000.0, answer.detect_us / 1000.0,
+        answer.grasps.size(), top1 ? "correct" : "wrong", per_object.correct, per_object.objects);
     if (!answer.grasps.empty()) {
       const auto& b = answer.grasps.front();
-      fmt::print("[{}]     best grasp: centre ({:.1f}, {:.1f}) px, opening {:.1f} px, plate {:.1f} "
-                 "px, angle {:.1f} deg, score {:.3f}\n",
-                 tag, static_cast<double>(b.cx), static_cast<double>(b.cy),
-                 static_cast<double>(b.width), static_cast<double>(b.height),
-                 static_cast<double>(b.angle) * 180.0 / std::numbers::pi,
-                 static_cast<double>(b.score));
+      fmt::print(
+          "[{}]     best grasp: centre ({:.1f}, {:.1f}) px, opening {:.1f} px, plate {:.1f} "
+          "px, angle {:.1f} deg, score {:.3f}\n",
+          tag, static_cast<double>(b.cx), static_cast<double>(b.cy), static_cast<double>(b.width),
+          static_cast<double>(b.height), static_cast<double>(b.angle) * 180.0 / std::numbers::pi,
+          static_cast<double>(b.score));
     }
     if (!o.out.empty()) {
       cv::Mat bgr;
@@ -204,8 +205,10 @@ int run(const Options& o) {
       const auto n = std::min<std::size_t>(static_cast<std::size_t>(std::max(o.draw, 0)),
                                            answer.grasps.size());
       for (std::size_t i = n; i-- > 0;) det::tools::draw_grasp(bgr, answer.grasps[i]);
-      const auto path = fs::path(o.out) / (fs::path(scene.name).stem().string() + "_" + tag + ".png");
-      if (!cv::imwrite(path.string(), bgr)) throw std::runtime_error("cannot write " + path.string());
+      const auto path =
+          fs::path(o.out) / (fs::path(scene.name).stem().string() + "_" + tag + ".png");
+      if (!cv::imwrite(path.string(), bgr))
+        throw std::runtime_error("cannot write " + path.string());
     }
     ++t.frames;
     t.top1 += top1 ? 1 : 0;
@@ -221,12 +224,13 @@ int run(const Options& o) {
     if (!env || std::holds_alternative<ep::Bye>(env->message)) break;
   }
   const double n = std::max(t.frames, 1);
-  fmt::print("[{}] {} frames: mean {:.0f} B/frame ({:.3f} % of raw), encode {:.1f} ms, round trip "
-             "{:.1f} ms; top-1 {}/{}, per-object {}/{}{}\n",
-             tag, t.frames, static_cast<double>(t.bytes) / n,
-             100.0 * static_cast<double>(t.bytes) / n / static_cast<double>(raw_bytes),
-             t.encode_ms / n, t.rtt_ms / n, t.top1, t.frames, t.objects_correct, t.objects,
-             o.out.empty() ? "" : ", images in " + o.out);
+  fmt::print(
+      "[{}] {} frames: mean {:.0f} B/frame ({:.3f} % of raw), encode {:.1f} ms, round trip "
+      "{:.1f} ms; top-1 {}/{}, per-object {}/{}{}\n",
+      tag, t.frames, static_cast<double>(t.bytes) / n,
+      100.0 * static_cast<double>(t.bytes) / n / static_cast<double>(raw_bytes), t.encode_ms / n,
+      t.rtt_ms / n, t.top1, t.frames, t.objects_correct, t.objects,
+      o.out.empty() ? "" : ", images in " + o.out);
   return 0;
 }
 
@@ -238,7 +242,9 @@ int main(int argc, char** argv) {
   app.add_option("--host", o.host)->capture_default_str();
   app.add_option("--port", o.port)->required();
   app.add_option("--ca", o.ca, "deployment CA (PEM)")->required()->check(CLI::ExistingFile);
-  app.add_option("--cert", o.cert, "this device's certificate")->required()->check(CLI::ExistingFile);
+  app.add_option("--cert", o.cert, "this device's certificate")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("--key", o.key, "this device's key")->required()->check(CLI::ExistingFile);
   app.add_option("--device", o.device, "device id (must match the certificate)")
       ->capture_default_str();

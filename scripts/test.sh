@@ -5,6 +5,7 @@
 #   3. armhf cross build, tests under qemu-arm (default CPU, then Cortex-A9)
 #   4. libFuzzer targets, FUZZ_SECONDS each (default 60)
 #   5. hardware-in-loop: real SocketCAN on vcan inside a qemu-system VM (x86_64 and arm64)
+#   0. format: every C++ file is clang-format clean (.clang-format)
 # Every stage runs; the script fails when any stage failed. STAGES="host fuzz" picks stages.
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +15,7 @@ JOBS=${JOBS:-2}
 # ccache keys on relative paths below the checkout, so a fresh clone elsewhere (CI) reuses objects.
 export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 FUZZ_SECONDS=${FUZZ_SECONDS:-60}
-STAGES=${STAGES:-"host aarch64 armhf fuzz hil"}
+STAGES=${STAGES:-"format host aarch64 armhf fuzz hil"}
 declare -a results=()
 failed=0
 
@@ -54,8 +55,13 @@ hil() {
   tests/hil/run.sh x86_64 build/hil-x86_64 && tests/hil/run.sh arm64 build/aarch64
 }
 
+format_check() {
+  git ls-files -z '*.cpp' '*.hpp' '*.h' '*.cc' | xargs -0 clang-format --dry-run --Werror
+}
+
 for s in $STAGES; do
   case $s in
+    format) stage format format_check ;;
     host) stage host build_and_test dev ;;
     aarch64) stage aarch64 build_and_test aarch64 cortex-a53 ;;
     armhf) stage armhf build_and_test armhf cortex-a9 ;;

@@ -137,9 +137,15 @@ void run(benchmark::State& state, const std::string& kind, bool decode_too) {
   }
 }
 
-void BM_DecodeDetect_Torch(benchmark::State& s) { run(s, "torch", true); }
-void BM_DecodeDetect_OpenCV(benchmark::State& s) { run(s, "opencv", true); }
-void BM_Detect_Torch(benchmark::State& s) { run(s, "torch", false); }
+void BM_DecodeDetect_Torch(benchmark::State& s) {
+  run(s, "torch", true);
+}
+void BM_DecodeDetect_OpenCV(benchmark::State& s) {
+  run(s, "opencv", true);
+}
+void BM_Detect_Torch(benchmark::State& s) {
+  run(s, "torch", false);
+}
 
 }  // namespace
 

@@ -168,7 +168,8 @@ awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
       r->wake.cancel();
     });
     const auto hello_deadline = Clock::now() + std::chrono::seconds(10);
-    while (!r->accepted && !r->done && Clock::now() < hello_deadline) co_await nap(*r, hello_deadline);
+    while (!r->accepted && !r->done && Clock::now() < hello_deadline)
+      co_await nap(*r, hello_deadline);
     if (!r->accepted && !r->done) {
       ++r->errors;  // no HELLO_ACK in time
       r->done = true;

@@ -19,8 +19,8 @@ std::vector<int> by_descending_score(std::span<const float> scores) {
 
 }  // namespace
 
-std::vector<int> nms(std::span<const Box> boxes, std::span<const float> scores,
-                     float iou_threshold, std::size_t max_keep) {
+std::vector<int> nms(std::span<const Box> boxes, std::span<const float> scores, float iou_threshold,
+                     std::size_t max_keep) {
   return batched_nms(boxes, scores, {}, iou_threshold, max_keep);
 }
 

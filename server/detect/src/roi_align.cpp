@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 #include <stdexcept>
+#include <vector>
 
 namespace edgegrasp::server::detect {
 
@@ -99,11 +99,15 @@ Tap make_tap(int height, int width, float y, float x) {
   const float lx = x - static_cast<float>(x_low);
   const float hy = 1.0F - ly;
   const float hx = 1.0F - lx;
-  auto idx = [&](int yy, int xx) {
-    return static_cast<std::uint32_t>(yy * width + xx);
-  };
-  return {idx(y_low, x_low), idx(y_low, x_high), idx(y_high, x_low), idx(y_high, x_high),
-          hy * hx,           hy * lx,            ly * hx,            ly * lx};
+  auto idx = [&](int yy, int xx) { return static_cast<std::uint32_t>(yy * width + xx); };
+  return {idx(y_low, x_low),
+          idx(y_low, x_high),
+          idx(y_high, x_low),
+          idx(y_high, x_high),
+          hy * hx,
+          hy * lx,
+          ly * hx,
+          ly * lx};
 }
 
 }  // namespace

@@ -15,7 +15,6 @@
 
 namespace det = edgegrasp::server::detect;
 
-
 int main(int argc, char** argv) {
   CLI::App app{"Detect grasps in an image with the two-stage detector"};
   std::string image_path;
