@@ -27,22 +27,13 @@ import cv2
 import numpy as np
 import torch
 
+from training.common.binaries import find_binary
+
 from . import baselines, pipeline
 from .model_file import read_model
 
-REPO = pathlib.Path(__file__).resolve().parents[2]
-
-
 def find_eval_binary() -> str:
-    env = os.environ.get("EDGEGRASP_EVAL_GRASPS")
-    if env:
-        return env
-    builds = sorted((REPO / "build").glob("*/"), key=lambda b: (b.name != "release", b.name))
-    for build in builds:
-        cand = build / "server" / "detect" / "tools" / "edgegrasp-eval-grasps"
-        if cand.is_file() and os.access(cand, os.X_OK):
-            return str(cand)
-    raise FileNotFoundError("edgegrasp-eval-grasps not found: build it or set EDGEGRASP_EVAL_GRASPS")
+    return find_binary("edgegrasp-eval-grasps", "EDGEGRASP_EVAL_GRASPS")
 
 
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:

@@ -37,13 +37,17 @@ I/O: section 2).
 - Training: loss = bpp + (λ/Δ)·((1 − MS-SSIM) + L1) + adversarial term (DCGAN-like critic, conv +
   dropout), QAT fake quantization of every encoder tensor; Adam 1e-4 (critic 2e-4), batch 6,
   96² crops. Command: `nohup nice -n 19 env LD_PRELOAD=libtcmalloc_minimal.so.4 /usr/bin/python3
-  -m training.codec.train --resume &` (2 CPU threads, shared machine).
+  -m training.codec.train --resume &` (session 1: 2 threads on a machine shared with five
+  builds; session 2: `--threads 1 --eval-every 900`, sharing the 2 cores with the detector's run).
 
 ## Data
 Natural colour photos shipped in Debian packages (`opencv-doc` examples, `python3-skimage`,
 `python3-sklearn`). Train ({n_train}): {train}. Held-out test ({n_test}, never trained on, no shared
-scene): {test}. Random crops, scales 0.5–1, horizontal flips. Synthetic grasp scenes are not in the
-training set yet.
+scene): {test}. Plus 32 synthetic grasp scenes (`edgegrasp-scenes --seed 3001 --objects 1-10`,
+320×240; `training/codec/photos.py`), the images the codec carries in use; they joined the
+training set at step 175 (session 2). Random crops, scales 0.5–1, horizontal flips. The operating
+points moved from Δ = 0.25/0.63/1.59/4.0 to Δ = 1.59/4.0/10/25 at step 4915 (the first set had
+drifted to 0.4–2.6 bpp; the issue asks for ~0.05–1 bpp).
 """
 
 
@@ -97,6 +101,8 @@ def main(argv=None) -> int:
     ap.add_argument("--log", default="training/checkpoints/codec/train_log.csv")
     ap.add_argument("--eval", action="append", default=[],
                     help="an evaluate.py output folder copied under --models (repeatable)")
+    ap.add_argument("--grasp", action="append", default=[],
+                    help="a grasp_accuracy.py output folder copied under --models (repeatable)")
     args = ap.parse_args(argv)
     manifest = json.load(open(os.path.join(args.models, "manifest.json")))
     parts = [CARD_HEAD.format(macs=manifest["encoder_macs_320x240"], n_train=len(TRAIN),
@@ -108,6 +114,13 @@ def main(argv=None) -> int:
         rel = os.path.relpath(folder, args.models)
         parts.append(f"## Against JPEG, WebP, JPEG 2000, AVIF at equal bytes (`python3 -m "
                      f"training.codec.evaluate`, {res['wall_s']} s; plot `{rel}/rd.png`)\n\n"
+                     + open(os.path.join(folder, "table.md")).read())
+    for folder in args.grasp:
+        res = json.load(open(os.path.join(folder, "results.json")))
+        rel = os.path.relpath(folder, args.models)
+        parts.append("## Grasp accuracy on original vs codec-reconstructed scenes (`python3 -m "
+                     "training.codec.grasp_accuracy`; C++ evaluator `edgegrasp-eval-grasps` with "
+                     f"`{res['detector']}`; plot `{rel}/accuracy.png`)\n\n"
                      + open(os.path.join(folder, "table.md")).read())
     parts.append(training_section(args.log))
     with open(os.path.join(args.models, "MODEL_CARD.md"), "w") as f:

@@ -27,7 +27,7 @@ import torch.nn.functional as F
 from . import model as M
 from .metrics import ms_ssim
 
-DEFAULT_DELTAS = "0.25,0.63,1.59,4.0"
+DEFAULT_DELTAS = "1.59,4.0,10.0,25.0"
 
 
 def parse_args(argv=None):

@@ -6,8 +6,9 @@ from __future__ import annotations
 
 import os
 import pathlib
-import shutil
 import subprocess
+
+from training.common.binaries import find_binary
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 CACHE = REPO / "training" / "data" / "cache"
@@ -24,22 +25,7 @@ TEST_SETS = ("synth_test_single", "synth_test_clutter")
 
 
 def find_scenes_binary() -> str:
-    env = os.environ.get("EDGEGRASP_SCENES")
-    if env:
-        return env
-    # A release build first (sanitizer builds are several times slower); never the fuzz build.
-    builds = sorted((REPO / "build").glob("*/"), key=lambda b: (b.name != "release", b.name))
-    for build in builds:
-        if build.name == "fuzz":
-            continue
-        for cand in build.rglob("edgegrasp-scenes"):
-            if cand.is_file() and os.access(cand, os.X_OK):
-                return str(cand)
-    found = shutil.which("edgegrasp-scenes")
-    if found:
-        return found
-    raise FileNotFoundError("edgegrasp-scenes not found: build it (target edgegrasp-scenes) or set "
-                            "EDGEGRASP_SCENES to its path")
+    return find_binary("edgegrasp-scenes", "EDGEGRASP_SCENES")
 
 
 def generate(out: pathlib.Path, count: int, seed: int, objects: str, binary: str | None = None,
