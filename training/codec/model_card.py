@@ -70,6 +70,34 @@ def training_section(log_path: str) -> str:
     return "\n".join(out) + "\n"
 
 
+def plot_training(log_path: str, path: str) -> bool:
+    """MS-SSIM vs estimated bpp of each held-out evaluation, coloured by training time: the RD
+    curve moving as training goes on."""
+    if not os.path.exists(log_path):
+        return False
+    evals = [r for r in csv.DictReader(open(log_path)) if r["kind"] == "eval"]
+    if not evals:
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    stamps = sorted({(int(r["step"]), float(r["wall_s"])) for r in evals})
+    cmap = plt.get_cmap("viridis")
+    for i, (step, wall) in enumerate(stamps):
+        pts = sorted((float(r["bpp"]), float(r["ms_ssim"])) for r in evals if int(r["step"]) == step)
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", color=cmap(i / max(len(stamps) - 1, 1)),
+                label=f"step {step}, {wall / 60:.0f} min")
+    ax.set_xscale("log")
+    ax.set_xlabel("bpp (rate model estimate)")
+    ax.set_ylabel("MS-SSIM (held-out photos)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    return True
+
+
 def export_section(manifest: dict) -> str:
     out = ["## Shipped operating points (full path: integer encoder → rANS bitstream → TorchScript "
            "decoder; measured by `python3 -m training.codec.export`)", "",
@@ -122,7 +150,10 @@ def main(argv=None) -> int:
                      "training.codec.grasp_accuracy`; C++ evaluator `edgegrasp-eval-grasps` with "
                      f"`{res['detector']}`; plot `{rel}/accuracy.png`)\n\n"
                      + open(os.path.join(folder, "table.md")).read())
-    parts.append(training_section(args.log))
+    section = training_section(args.log)
+    if plot_training(args.log, os.path.join(args.models, "training_rd.png")):
+        section += "\nRD curve against training time: `training_rd.png`.\n"
+    parts.append(section)
     with open(os.path.join(args.models, "MODEL_CARD.md"), "w") as f:
         f.write("\n".join(parts))
     print(f"wrote {args.models}/MODEL_CARD.md")
