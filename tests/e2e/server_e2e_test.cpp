@@ -226,6 +226,13 @@ void expect_valid_grasps(const ep::Grasps& g) {
     EXPECT_LE(grasp.score, 1.0f);
     EXPECT_GE(grasp.angle, -static_cast<float>(M_PI) / 2 - 1e-5f);
     EXPECT_LT(grasp.angle, static_cast<float>(M_PI) / 2 + 1e-5f);
+    // The object box is the grasp's region proposal: a non-empty box inside the image.
+    EXPECT_GE(grasp.object.x0, 0.0f);
+    EXPECT_GE(grasp.object.y0, 0.0f);
+    EXPECT_LT(grasp.object.x0, grasp.object.x1);
+    EXPECT_LT(grasp.object.y0, grasp.object.y1);
+    EXPECT_LE(grasp.object.x1, static_cast<float>(kW));
+    EXPECT_LE(grasp.object.y1, static_cast<float>(kH));
   }
 }
 

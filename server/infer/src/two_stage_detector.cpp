@@ -16,10 +16,9 @@ std::span<const float> slice(const Tensor& t, std::int64_t n) {
   return {t.data.data() + static_cast<std::size_t>(n) * per, per};
 }
 
-// detect::Grasp carries no object box (decode_grasps does not say which proposal a grasp came
-// from), so the wire grasp's box is the axis-aligned bound of the grasp rectangle itself and
-// each grasp is its own object.
-protocol::Grasp to_wire(const detect::Grasp& g, std::uint16_t id) {
+// The wire grasp: the object box is the region proposal the grasp was refined from, and
+// object_id that proposal's rank in this frame (proposals are in descending objectness).
+protocol::Grasp to_wire(const detect::Grasp& g, const detect::Proposal& from, int rank) {
   protocol::Grasp w;
   w.cx = g.cx;
   w.cy = g.cy;
@@ -27,10 +26,8 @@ protocol::Grasp to_wire(const detect::Grasp& g, std::uint16_t id) {
   w.height = g.height;
   w.angle = g.angle;
   w.score = g.score;
-  const float c = std::abs(std::cos(g.angle)), s = std::abs(std::sin(g.angle));
-  const float hx = 0.5f * (g.width * c + g.height * s), hy = 0.5f * (g.width * s + g.height * c);
-  w.object = {g.cx - hx, g.cy - hy, g.cx + hx, g.cy + hy};
-  w.object_id = id;
+  w.object = {from.box.x1, from.box.y1, from.box.x2, from.box.y2};
+  w.object_id = static_cast<std::uint16_t>(rank);
   return w;
 }
 
@@ -91,15 +88,16 @@ std::vector<std::vector<protocol::Grasp>> TwoStageDetector::detect(const Tensor&
   for (std::int64_t i = 0; i < n; ++i) {
     const auto& props = proposals[static_cast<std::size_t>(i)];
     if (props.empty()) continue;
+    std::vector<int> from;
     const auto grasps = detect::decode_grasps(
         params_, props,
         std::span<const float>(head[0].data.data() + at * classes, props.size() * classes),
         std::span<const float>(head[1].data.data() + at * 4 * classes, props.size() * 4 * classes),
-        image_h, image_w);
+        image_h, image_w, &from);
     at += props.size();
     auto& wire = out[static_cast<std::size_t>(i)];
     for (std::size_t k = 0; k < grasps.size(); ++k) {
-      wire.push_back(to_wire(grasps[k], static_cast<std::uint16_t>(k)));
+      wire.push_back(to_wire(grasps[k], props[static_cast<std::size_t>(from[k])], from[k]));
     }
   }
   return out;

@@ -144,6 +144,10 @@ TEST(GraspDecoder, DropsNonGraspAndUsesTheWinningClassDeltas) {
   EXPECT_NEAR(grasps[0].angle, 0.0F, 1e-6);  // bin 1 of 3 covers [-30, 30) degrees
   const float expected = std::exp(3.0F) / (std::exp(3.0F) + 3.0F);
   EXPECT_NEAR(grasps[0].score, expected, 1e-6);
+  // The grasp came from proposal 1 (proposal 0 was non-grasp).
+  std::vector<int> from{7, 7, 7};
+  ASSERT_EQ(det::decode_grasps(p, props, logits, deltas, 240, 320, &from).size(), 1U);
+  EXPECT_EQ(from, (std::vector<int>{1}));
   EXPECT_THROW(det::decode_grasps(p, props, std::vector<float>(3), deltas, 240, 320),
                std::invalid_argument);
 }

@@ -13,8 +13,11 @@ namespace edgegrasp::server::detect {
 float angle_of_class(const DetectorParams& p, int angle_class);
 
 // cls_logits: [N, num_classes]; bbox_deltas: [N, 4 * num_classes]; N = proposals.size().
+// With `proposal_of`, it receives for each returned grasp the index of the proposal it was
+// refined from (the region the grasp belongs to).
 std::vector<Grasp> decode_grasps(const DetectorParams& p, std::span<const Proposal> proposals,
                                  std::span<const float> cls_logits,
-                                 std::span<const float> bbox_deltas, int image_h, int image_w);
+                                 std::span<const float> bbox_deltas, int image_h, int image_w,
+                                 std::vector<int>* proposal_of = nullptr);
 
 }  // namespace edgegrasp::server::detect
