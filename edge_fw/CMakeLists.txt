@@ -5,6 +5,7 @@
 
 add_library(edgegrasp_edge_fw_kernels
   kernels/params_validation.cpp
+  kernels/conv2d_common.cpp
   kernels/reference/conv2d.cpp
   kernels/reference/add.cpp)
 add_library(edgegrasp::edge_fw_kernels ALIAS edgegrasp_edge_fw_kernels)

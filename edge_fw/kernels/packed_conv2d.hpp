@@ -81,6 +81,25 @@ inline std::int32_t weight_at(const Conv2dParams& p, const PackedLayout& l, cons
   return w.weights[(sz(oc) * sz(p.k_h * p.k_w) + sz(tap)) * sz(p.in_ch) + sz(ic)];
 }
 
+// The weights as [block][k / G][kOcBlock channels][G] of T: G consecutive reduction indices of
+// one channel side by side (G = 4 int8 for VNNI and SDOT, 2 int16 for vpmaddwd, 1 int16 for plain
+// NEON). l.k_total is a multiple of 4, so every G here divides it.
+template <typename T, std::int32_t G>
+void pack_k_groups(const Conv2dParams& p, const PackedLayout& l, const Conv2dWeights& w,
+                   std::byte* dst) noexcept {
+  auto* out = as<T>(dst);
+  const std::int32_t blocks = l.oc_pad / kOcBlock;
+  for (std::int32_t b = 0; b < blocks; ++b) {
+    for (std::int32_t g = 0; g < l.k_total / G; ++g) {
+      for (std::int32_t j = 0; j < kOcBlock; ++j) {
+        for (std::int32_t t = 0; t < G; ++t) {
+          *out++ = static_cast<T>(weight_at(p, l, w, b * kOcBlock + j, G * g + t));
+        }
+      }
+    }
+  }
+}
+
 inline void write_quant(const Conv2dParams& p, const PackedLayout& l, const Conv2dWeights& w,
                         std::int32_t input_offset, std::byte* packed) noexcept {
   auto* base = as<std::int32_t>(packed);

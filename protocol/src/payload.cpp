@@ -265,14 +265,16 @@ bool get(Reader& r, Bye& m) {
   return true;
 }
 
+// `type` is T's message type (read_payload's switch pairs them); it names the message in errors.
 template <typename T>
-FieldCheck read_as(std::span<const std::uint8_t> payload, Message& out) {
+FieldCheck read_as(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
   Reader r(payload);
   T m{};
   const bool fields_ok = get(r, m);
-  if (!r.ok()) return bad(std::string(to_string(type_of(Message{T{}}))) + ": payload too short");
-  if (!fields_ok) return bad(std::string(to_string(type_of(Message{T{}}))) + ": reserved or size");
-  if (!r.done()) return bad(std::string(to_string(type_of(Message{T{}}))) + ": trailing bytes");
+  const std::string name(to_string(type));
+  if (!r.ok()) return bad(name + ": payload too short");
+  if (!fields_ok) return bad(name + ": reserved or size");
+  if (!r.done()) return bad(name + ": trailing bytes");
   if (auto c = check(m); !c) return c;
   out = std::move(m);
   return {};
@@ -292,21 +294,21 @@ void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
 FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
   switch (type) {
     case MessageType::kHello:
-      return read_as<Hello>(payload, out);
+      return read_as<Hello>(type, payload, out);
     case MessageType::kHelloAck:
-      return read_as<HelloAck>(payload, out);
+      return read_as<HelloAck>(type, payload, out);
     case MessageType::kFrame:
-      return read_as<Frame>(payload, out);
+      return read_as<Frame>(type, payload, out);
     case MessageType::kGrasps:
-      return read_as<Grasps>(payload, out);
+      return read_as<Grasps>(type, payload, out);
     case MessageType::kPing:
-      return read_as<Ping>(payload, out);
+      return read_as<Ping>(type, payload, out);
     case MessageType::kPong:
-      return read_as<Pong>(payload, out);
+      return read_as<Pong>(type, payload, out);
     case MessageType::kError:
-      return read_as<Error>(payload, out);
+      return read_as<Error>(type, payload, out);
     case MessageType::kBye:
-      return read_as<Bye>(payload, out);
+      return read_as<Bye>(type, payload, out);
   }
   return {ErrorCode::kBadType, "unknown message type"};
 }

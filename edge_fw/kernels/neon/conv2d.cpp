@@ -45,22 +45,6 @@ Isa best_isa() {
   return has_dotprod() ? Isa::kNeonDotprod : Isa::kNeon;
 }
 
-std::string_view isa_name(Isa isa) noexcept {
-  switch (isa) {
-    case Isa::kX86Avx2:
-      return "x86-avx2";
-    case Isa::kX86Avx512Vnni:
-      return "x86-avx512vnni";
-    case Isa::kNeon:
-      return "neon";
-    case Isa::kNeonDotprod:
-      return "neon-dotprod";
-    case Isa::kNeonMull:
-      return "neon-mull";
-  }
-  return "unknown";
-}
-
 std::size_t conv2d_packed_bytes(const Conv2dParams& p, Isa isa) noexcept {
   const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
   return l.quant_bytes + l.weight_bytes;
@@ -74,16 +58,7 @@ void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
   const std::int32_t blocks = l.oc_pad / detail::kOcBlock;
   if (isa == Isa::kNeonDotprod) {
     // [block][k / 4][16 channels][4], as the x86 VNNI layout.
-    auto* out = detail::as<std::int8_t>(dst);
-    for (std::int32_t b = 0; b < blocks; ++b) {
-      for (std::int32_t g = 0; g < l.k_total / 4; ++g) {
-        for (std::int32_t j = 0; j < 16; ++j) {
-          for (std::int32_t t = 0; t < 4; ++t) {
-            *out++ = static_cast<std::int8_t>(detail::weight_at(p, l, w, b * 16 + j, 4 * g + t));
-          }
-        }
-      }
-    }
+    detail::pack_k_groups<std::int8_t, 4>(p, l, w, dst);
     return;
   }
   if (isa == Isa::kNeonMull) {
@@ -106,23 +81,12 @@ void conv2d_pack(const Conv2dParams& p, const Conv2dWeights& w, Isa isa,
     return;
   }
   // Plain NEON: [block][k][16 channels] as int16.
-  auto* out = detail::as<std::int16_t>(dst);
-  for (std::int32_t b = 0; b < blocks; ++b) {
-    for (std::int32_t k = 0; k < l.k_total; ++k) {
-      for (std::int32_t j = 0; j < 16; ++j) {
-        *out++ = static_cast<std::int16_t>(detail::weight_at(p, l, w, b * 16 + j, k));
-      }
-    }
-  }
+  detail::pack_k_groups<std::int16_t, 1>(p, l, w, dst);
 }
 
 std::size_t conv2d_scratch_bytes(const Conv2dParams& p, Isa isa) noexcept {
   const PackedLayout l = detail::make_layout(p, elem_bytes(isa));
   return sz(l.padded_h) * sz(l.padded_w) * sz(l.ic_pad) * elem_bytes(isa);
-}
-
-std::int32_t conv2d_padded_rows(const Conv2dParams& p) noexcept {
-  return p.in_h + p.pad_top + p.pad_bottom;
 }
 
 void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
@@ -159,13 +123,6 @@ void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> pack
   detail::run_tiles(p, l, packed.data(), detail::as<std::int16_t>(scratch.data()), out.data(),
                     neon::kNeonMr, neon::kNeonNb, 2, neon::ukernel_neon, out_row_begin,
                     out_row_end);
-}
-
-void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
-            std::span<const std::int8_t> in, std::span<std::int8_t> out,
-            std::span<std::byte> scratch) noexcept {
-  conv2d_pad(p, isa, in, scratch, 0, conv2d_padded_rows(p));
-  conv2d_rows(p, isa, packed, scratch, out, 0, conv2d_out_h(p));
 }
 
 }  // namespace edgegrasp::edge_fw::kernels
