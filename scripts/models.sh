@@ -19,7 +19,7 @@ echo "== detector: train (resume), export"
 nice -n 19 $PY -m training.detector.train --resume --device "$DEVICE" --width 0.25 --batch 4 \
   --steps "${DETECTOR_STEPS:-12000}" --save-every 50 --eval-every 150 --eval-images 50
 $PY -m training.detector.export --checkpoint training/checkpoints/detector/last.pt
-$PY -m training.detector.history_table --card models/detector/MODEL_CARD.md
+$PY -m training.detector.history_table --card models/detector/MODEL_CARD.md --every 1200
 
 echo "== measure: codec RD vs JPEG/WebP/JPEG 2000/AVIF, grasp accuracy through the codec, model card"
 cmake --preset release >/dev/null
