@@ -86,7 +86,7 @@ struct Robot {
   std::map<std::uint32_t, Clock::time_point> in_flight;
   std::vector<double> latency_ms;
   std::uint64_t sent = 0, answered = 0, errors = 0;
-  bool done = false, accepted = false, reader_finished = false;
+  bool done = false, accepted = false;
 };
 
 // Handles one parsed message; returns false when the connection is over.
@@ -163,7 +163,6 @@ awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
     co_await asio::async_write(r->stream, asio::buffer(hello_bytes), use_awaitable);
 
     asio::co_spawn(executor, read_loop(r), [r](const std::exception_ptr&) {
-      r->reader_finished = true;
       r->done = true;
       r->wake.cancel();
     });
