@@ -25,6 +25,7 @@
 
 #include "draw_grasp.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/server/client/client.hpp"
@@ -53,12 +54,6 @@ struct Options {
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
-std::uint64_t model_id_of(const efw::model::ModelFile& m) {
-  std::uint64_t id = 0;
-  for (std::size_t i = 0; i < m.model_id.size(); ++i) id |= std::uint64_t{m.model_id[i]} << (8 * i);
-  return id;
 }
 
 efw::model::ModelFile load_edge_model(const std::string& path) {
@@ -133,7 +128,7 @@ int run(const Options& o) {
   ec::Client client(copt);
   ep::Hello hello;
   hello.device_id = o.device;
-  hello.model_id = model_id_of(model);
+  hello.model_id = efw::codec::wire_model_id(model);
   hello.schemes = ep::scheme_bit(ep::Scheme::kLatent);
   hello.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
   hello.downsample = model.downsample;
@@ -160,18 +155,11 @@ int run(const Options& o) {
                                std::string(edgegrasp::entropy::to_string(coded.error)));
     }
     const double encode_ms = ms_since(t_capture);
-    ep::Frame frame;
-    frame.capture_us = static_cast<std::uint64_t>(
+    const auto capture_us = static_cast<std::uint64_t>(
         std::chrono::duration_cast<std::chrono::microseconds>(t_capture.time_since_epoch())
             .count());
-    frame.scheme = ep::Scheme::kLatent;
-    frame.channels = static_cast<std::uint16_t>(shape.c);
-    frame.height = static_cast<std::uint16_t>(shape.h);
-    frame.width = static_cast<std::uint16_t>(shape.w);
-    frame.image_height = static_cast<std::uint16_t>(o.height);
-    frame.image_width = static_cast<std::uint16_t>(o.width);
-    frame.scale = model.latent_step();
-    frame.data.assign(stream.begin(), stream.begin() + static_cast<std::ptrdiff_t>(coded.bytes));
+    auto frame = efw::codec::latent_frame(model, shape, o.height, o.width,
+                                          std::span(stream).first(coded.bytes), capture_us);
     const auto t_send = Clock::now();
     const auto seq = client.send(std::move(frame));
     const auto answer = await_grasps(client, seq);

@@ -46,14 +46,15 @@ add_library(edgegrasp_edge_fw
   model/encoder.cpp
   model/worker_pool.cpp
   model/image_file.cpp
-  codec/latent_coder.cpp)
+  codec/latent_coder.cpp
+  codec/latent_frame.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
 target_include_directories(edgegrasp_edge_fw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 find_package(Threads REQUIRED)  # the encoder's worker pool
 target_link_libraries(edgegrasp_edge_fw
-  PUBLIC edgegrasp::edge_fw_kernels edgegrasp::entropy
-  PRIVATE edgegrasp::protocol edgegrasp::warnings Threads::Threads)
+  PUBLIC edgegrasp::edge_fw_kernels edgegrasp::entropy edgegrasp::protocol
+  PRIVATE edgegrasp::warnings Threads::Threads)
 find_package(OpenSSL QUIET COMPONENTS Crypto)
 if(OpenSSL_FOUND)
   target_link_libraries(edgegrasp_edge_fw PRIVATE OpenSSL::Crypto)

@@ -2,7 +2,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(edgegrasp-loadgen load_generator.cpp)
 target_link_libraries(edgegrasp-loadgen PRIVATE edgegrasp::protocol edgegrasp::server_net
-  edgegrasp::server_infer CLI11::CLI11 fmt::fmt Boost::headers OpenSSL::SSL edgegrasp::warnings)
+  edgegrasp::edge_fw CLI11::CLI11 fmt::fmt Boost::headers OpenSSL::SSL edgegrasp::warnings)
 
 # Decode + detect per frame on each backend (Google Benchmark; ratios vs baselines in the run).
 if(TARGET edgegrasp::edge_fw AND TARGET edgegrasp::server_infer)

@@ -22,6 +22,7 @@
 
 #include "../common/ratio_reporter.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/server/detect/params.hpp"
@@ -47,7 +48,7 @@ int threads() {
 }
 
 // The frame a robot sends for demo/scenes/pcd0003r.png (a 5-object clutter scene).
-ep::Frame latent_frame() {
+ep::Frame sample_scene_frame() {
   std::ifstream in(kEgm, std::ios::binary);
   const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
                                         std::istreambuf_iterator<char>()};
@@ -64,17 +65,8 @@ ep::Frame latent_frame() {
   std::vector<std::uint8_t> stream(efw::codec::max_bitstream_bytes(latent.size()));
   const auto r = efw::codec::encode_latent(latent, loaded.model->tables, stream);
   if (r.error != edgegrasp::entropy::Error::kOk) throw std::runtime_error("entropy coding failed");
-  const auto s = enc->latent_shape();
-  ep::Frame f;
-  f.scheme = ep::Scheme::kLatent;
-  f.channels = static_cast<std::uint16_t>(s.c);
-  f.height = static_cast<std::uint16_t>(s.h);
-  f.width = static_cast<std::uint16_t>(s.w);
-  f.image_height = kH;
-  f.image_width = kW;
-  f.scale = loaded.model->latent_step();
-  f.data.assign(stream.begin(), stream.begin() + static_cast<std::ptrdiff_t>(r.bytes));
-  return f;
+  return efw::codec::latent_frame(*loaded.model, enc->latent_shape(), kH, kW,
+                                  std::span(stream).first(r.bytes));
 }
 
 // One backend kind's decoder and detector, loaded once per process.
@@ -114,7 +106,7 @@ void run(benchmark::State& state, const std::string& kind, bool decode_too) {
   try {
     auto& s = stack(kind);
     const auto model = ei::load_codec_model(kEgm);
-    const auto frame = latent_frame();
+    const auto frame = sample_scene_frame();
     const auto batch = static_cast<std::size_t>(state.range(0));
     auto decode = [&] {
       const ei::Tensor q = ei::latent_symbols(frame, model);

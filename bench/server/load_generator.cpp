@@ -31,13 +31,16 @@
 #include <mutex>
 #include <thread>
 
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/parser.hpp"
-#include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/net/tls_config.hpp"
 
 namespace asio = boost::asio;
 namespace ep = edgegrasp::protocol;
+namespace efw = edgegrasp::edge_fw;
 using asio::awaitable;
 using asio::use_awaitable;
 using tcp = asio::ip::tcp;
@@ -273,19 +276,31 @@ int main(int argc, char** argv) {
     if (b == std::string::npos) b = o.devices_csv.size();
     if (b > a) s.devices.push_back(o.devices_csv.substr(a, b - a));
   }
-  const auto model = edgegrasp::server::infer::load_codec_model(o.egm);
+  // The robot's side of the model: the edge firmware's loader, and its encoder's plan for the
+  // latent shape of this image size.
+  std::ifstream mf(o.egm, std::ios::binary);
+  const std::vector<std::uint8_t> model_bytes{std::istreambuf_iterator<char>(mf),
+                                              std::istreambuf_iterator<char>()};
+  const auto loaded = efw::model::load_model(model_bytes);
+  if (!loaded.model) {
+    fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.describe());
+    return 2;
+  }
+  const auto& model = *loaded.model;
+  std::string err;
+  const auto plan =
+      efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa(), &err);
+  if (!plan) {
+    fmt::print(stderr, "cannot plan the encoder for {}x{}: {}\n", o.height, o.width, err);
+    return 2;
+  }
   std::ifstream lf(o.latent, std::ios::binary);
-  s.frame.data.assign(std::istreambuf_iterator<char>(lf), std::istreambuf_iterator<char>());
-  s.frame.scheme = ep::Scheme::kLatent;
-  s.frame.channels = model.latent_channels;
-  s.frame.height = static_cast<std::uint16_t>((o.height + model.downsample - 1) / model.downsample);
-  s.frame.width = static_cast<std::uint16_t>((o.width + model.downsample - 1) / model.downsample);
-  s.frame.image_height = static_cast<std::uint16_t>(o.height);
-  s.frame.image_width = static_cast<std::uint16_t>(o.width);
-  s.frame.scale = 0.25f;
-  s.hello_template.model_id = model.model_id;
+  const std::vector<std::uint8_t> latent{std::istreambuf_iterator<char>(lf),
+                                         std::istreambuf_iterator<char>()};
+  s.frame = efw::codec::latent_frame(model, plan->latent_shape(), o.height, o.width, latent);
+  s.hello_template.model_id = efw::codec::wire_model_id(model);
   s.hello_template.schemes = ep::scheme_bit(ep::Scheme::kLatent);
-  s.hello_template.latent_channels = model.latent_channels;
+  s.hello_template.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
   s.hello_template.downsample = model.downsample;
 
   // One TLS context per device certificate.

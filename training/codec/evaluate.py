@@ -22,6 +22,8 @@ import cv2
 import numpy as np
 import torch
 
+from training.common.report import write_report
+
 from . import baselines, pipeline
 from .metrics import quality_u8
 from .model_file import read_model
@@ -225,13 +227,8 @@ def main(argv=None) -> int:
     points = [int(v) for v in args.points.split(",")] if args.points else None
     res = run(args.models, images, sweeps, point_indices=points)
     res["wall_s"] = round(time.time() - t0, 1)
-    os.makedirs(args.out, exist_ok=True)
-    with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump(res, f, indent=1)
     md = table_md(res)
-    with open(os.path.join(args.out, "table.md"), "w") as f:
-        f.write(md)
-    plot(res, os.path.join(args.out, "rd.png"))
+    write_report(args.out, res, md, plot, "rd.png")
     print(md)
     print(f"wrote {args.out}/results.json, table.md, rd.png in {res['wall_s']} s")
     return 0

@@ -28,6 +28,7 @@ import numpy as np
 import torch
 
 from training.common.binaries import find_binary
+from training.common.report import write_report
 
 from . import baselines, pipeline
 from .model_file import read_model
@@ -190,12 +191,8 @@ def main(argv=None) -> int:
         res = run(args.models, sets, args.detector, work / "images", points)
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump(res, f, indent=1)
     md = table_md(res)
-    with open(os.path.join(args.out, "table.md"), "w") as f:
-        f.write(md)
-    plot(res, os.path.join(args.out, "accuracy.png"))
+    write_report(args.out, res, md, plot, "accuracy.png")
     print(md)
     return 0
 

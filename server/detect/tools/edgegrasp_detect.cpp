@@ -3,11 +3,9 @@
 // gripper's opening, blue lines = the parallel plates. --repeat times the whole detection.
 #include <CLI/CLI.hpp>
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <numbers>
 #include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "draw_grasp.hpp"
 #include "rgb_tensor.hpp"

@@ -1,6 +1,5 @@
 #include "edgegrasp/server/infer/two_stage_detector.hpp"
 
-#include <cmath>
 #include <stdexcept>
 
 #include "edgegrasp/server/detect/grasp_decoder.hpp"

@@ -1,0 +1,28 @@
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+
+namespace edgegrasp::edge_fw::codec {
+
+std::uint64_t wire_model_id(const model::ModelFile& m) noexcept {
+  std::uint64_t id = 0;
+  for (std::size_t i = 0; i < m.model_id.size(); ++i) id |= std::uint64_t{m.model_id[i]} << (8 * i);
+  return id;
+}
+
+protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape latent,
+                             std::int32_t image_h, std::int32_t image_w,
+                             std::span<const std::uint8_t> bitstream, std::uint64_t capture_us) {
+  protocol::Frame f;
+  f.capture_us = capture_us;
+  f.scheme = protocol::Scheme::kLatent;
+  f.channels = static_cast<std::uint16_t>(latent.c);
+  f.height = static_cast<std::uint16_t>(latent.h);
+  f.width = static_cast<std::uint16_t>(latent.w);
+  f.image_height = static_cast<std::uint16_t>(image_h);
+  f.image_width = static_cast<std::uint16_t>(image_w);
+  f.scale = m.latent_step();
+  f.zero_point = 0;
+  f.data.assign(bitstream.begin(), bitstream.end());
+  return f;
+}
+
+}  // namespace edgegrasp::edge_fw::codec

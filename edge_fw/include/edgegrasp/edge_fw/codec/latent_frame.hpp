@@ -1,0 +1,22 @@
+#pragma once
+// What the edge puts on the wire for one encoded image (protocol/SPEC.md §5.1, §5.3): the model
+// id HELLO announces and the LATENT FRAME that carries the bitstream.
+#include <cstdint>
+#include <span>
+
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_file.hpp"
+#include "edgegrasp/protocol/messages.hpp"
+
+namespace edgegrasp::edge_fw::codec {
+
+// HELLO's model_id: the file's 8 id bytes read little-endian.
+std::uint64_t wire_model_id(const model::ModelFile& m) noexcept;
+
+// A LATENT FRAME: the latent's shape (the encoder's latent_shape()), the captured image size, the
+// model's step Δ as `scale`, zero point 0 and the rANS bitstream.
+protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape latent,
+                             std::int32_t image_h, std::int32_t image_w,
+                             std::span<const std::uint8_t> bitstream, std::uint64_t capture_us = 0);
+
+}  // namespace edgegrasp::edge_fw::codec
