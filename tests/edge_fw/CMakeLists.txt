@@ -23,6 +23,7 @@ edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_image_file_test SOURCES image_file_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_latent_frame_test SOURCES latent_frame_test.cpp LIBS edgegrasp::edge_fw)
 
 # The encode tool end to end on a golden vector (runs under the emulator in cross builds; the
 # emulator's argument list travels '|'-separated, since add_test would split a ';' list).

@@ -1,0 +1,61 @@
+// The robot's wire view of a model and an encoded image: HELLO's model id and the LATENT FRAME.
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/protocol/payload.hpp"
+#include "golden_files.hpp"
+
+namespace efw = edgegrasp::edge_fw;
+namespace ep = edgegrasp::protocol;
+
+namespace {
+
+efw::model::ModelFile golden_model(std::vector<std::uint8_t>& bytes) {
+  bytes = efw::test::read_file(efw::test::golden_dir() + "random_model.egm");
+  auto loaded = efw::model::load_model(bytes);
+  if (!loaded.model) throw std::runtime_error(loaded.describe());
+  return std::move(*loaded.model);
+}
+
+}  // namespace
+
+// Given the golden model file, the model id HELLO carries is its 8 id bytes (file offset 24,
+// models/FORMAT.md §4) read little-endian, as the server reads them.
+TEST(LatentFrame, WireModelIdIsTheIdBytesLittleEndian) {
+  std::vector<std::uint8_t> bytes;
+  const auto m = golden_model(bytes);
+  std::uint64_t expected = 0;
+  for (int i = 7; i >= 0; --i)
+    expected = (expected << 8) | bytes.at(24 + static_cast<std::size_t>(i));
+  EXPECT_EQ(efw::codec::wire_model_id(m), expected);
+  EXPECT_NE(expected, 0U);
+}
+
+// Given the encoder's latent shape for a 240x320 image and that image's golden bitstream, the
+// FRAME carries the shape, the image size, the model's step and the bytes, and passes every
+// SPEC §5.3 field rule.
+TEST(LatentFrame, CarriesShapeSizeStepAndBytesAndIsValid) {
+  std::vector<std::uint8_t> bytes;
+  const auto m = golden_model(bytes);
+  std::string err;
+  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa(), &err);
+  ASSERT_TRUE(enc.has_value()) << err;
+  const auto stream = efw::test::read_file(efw::test::golden_dir() + "qvga_240x320.rans");
+  const auto f = efw::codec::latent_frame(m, enc->latent_shape(), 240, 320, stream, 42);
+  EXPECT_EQ(f.scheme, ep::Scheme::kLatent);
+  EXPECT_EQ(f.channels, m.latent_channels());
+  EXPECT_EQ(f.height, enc->latent_shape().h);
+  EXPECT_EQ(f.width, enc->latent_shape().w);
+  EXPECT_EQ(f.image_height, 240);
+  EXPECT_EQ(f.image_width, 320);
+  EXPECT_EQ(f.scale, m.latent_step());
+  EXPECT_EQ(f.zero_point, 0);
+  EXPECT_EQ(f.capture_us, 42U);
+  EXPECT_EQ(f.data, stream);
+  const auto check = ep::validate(ep::Message{f});
+  EXPECT_TRUE(check) << check.detail;
+}
