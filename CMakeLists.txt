@@ -8,7 +8,7 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Parts. The edge parts (protocol, hal, edge_fw) build for every target; the server needs LibTorch
+# Parts. The edge parts (protocol, entropy, hal, link, edge_fw) build for every target; the server needs LibTorch
 # and OpenCV, which exist only for the host, so cross presets switch it off.
 option(EDGEGRASP_DEVELOPER_MODE "Build tests, benchmarks and tools for developers" OFF)
 option(EDGEGRASP_WERROR "Treat warnings in our code as errors" OFF)
@@ -30,7 +30,7 @@ endif()
 find_package(Threads REQUIRED)
 
 add_subdirectory(protocol)
-foreach(part IN ITEMS entropy hal edge_fw)
+foreach(part IN ITEMS entropy hal link edge_fw)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

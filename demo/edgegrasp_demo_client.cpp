@@ -28,13 +28,13 @@
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "edgegrasp/server/client/client.hpp"
+#include "edgegrasp/link/connection.hpp"
 #include "edgegrasp/server/detect/rect_metric.hpp"
 #include "grasp_dataset.hpp"
 
 namespace fs = std::filesystem;
 namespace ep = edgegrasp::protocol;
-namespace ec = edgegrasp::server::client;
+namespace el = edgegrasp::link;
 namespace det = edgegrasp::server::detect;
 namespace efw = edgegrasp::edge_fw;
 using Clock = std::chrono::steady_clock;
@@ -88,7 +88,7 @@ det::Grasp to_detect(const ep::Grasp& g) {
 
 // Waits for the GRASPS that answer `seq`; other messages (PONG) are skipped. An ERROR, a BYE or a
 // closed connection is a failure.
-ep::Grasps await_grasps(ec::Client& client, std::uint32_t seq) {
+ep::Grasps await_grasps(el::Connection& client, std::uint32_t seq) {
   for (;;) {
     auto env = client.receive();
     if (!env) throw std::runtime_error("the server closed the connection");
@@ -120,12 +120,12 @@ int run(const Options& o) {
   const auto scenes = det::tools::load_cornell_folder(o.scenes);
   if (!o.out.empty()) fs::create_directories(o.out);
 
-  ec::ClientOptions copt;
+  el::ConnectionOptions copt;
   copt.host = o.host;
   copt.port = o.port;
-  copt.tls = edgegrasp::server::net::TlsFiles{o.ca, o.cert, o.key};
+  copt.tls = el::TlsFiles{o.ca, o.cert, o.key};
   copt.timeout = std::chrono::milliseconds(20000);
-  ec::Client client(copt);
+  el::Connection client(copt);
   ep::Hello hello;
   hello.device_id = o.device;
   hello.model_id = efw::codec::wire_model_id(model);

@@ -13,7 +13,7 @@ PACKAGES=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # libraries
   libeigen3-dev libboost-dev libboost-system-dev libssl-dev openssl libspdlog-dev libfmt-dev
-  libcli11-dev libopencv-dev libtorch-dev libxnnpack-dev libpthreadpool-dev
+  libcli11-dev libopencv-dev libtorch-dev libxnnpack-dev libpthreadpool-dev nlohmann-json3-dev
   # image codecs the learned codec is compared against
   libturbojpeg0-dev libjpeg62-turbo-dev libwebp-dev libopenjp2-7-dev libavif-dev libavif-bin
   # training and export (Debian's PyTorch, for /usr/bin/python3)
@@ -23,6 +23,14 @@ PACKAGES=(
   # hardware-in-loop VM (vcan) and metrics checks
   qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
 )
+
+# The edge boards' own libraries for the cross builds (Debian multiarch): OpenSSL for the robot's
+# TLS link and the model-id SHA-256 check, Boost for Asio's CMake package. They co-install with
+# the amd64 ones (cross.md); the toolchain files keep the other architecture's libc out of qemu.
+CROSS_ARCHS=(arm64 armhf)
+for a in "${CROSS_ARCHS[@]}"; do
+  PACKAGES+=("libssl-dev:$a" "libboost-dev:$a")
+done
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -36,6 +44,9 @@ echo "bootstrap: installing ${#missing[@]} packages: ${missing[*]}"
 SUDO=""
 [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 export DEBIAN_FRONTEND=noninteractive
+for a in "${CROSS_ARCHS[@]}"; do
+  dpkg --print-foreign-architectures | grep -qx "$a" || $SUDO dpkg --add-architecture "$a"
+done
 $SUDO apt-get -o DPkg::Lock::Timeout=600 update -qq
 $SUDO apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
 echo "bootstrap: done"

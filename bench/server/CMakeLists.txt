@@ -1,7 +1,7 @@
 # Whole-system load/latency benchmark of edgegrasp-server (run by bench/server/run_load.sh).
 find_package(CLI11 REQUIRED)
 add_executable(edgegrasp-loadgen load_generator.cpp)
-target_link_libraries(edgegrasp-loadgen PRIVATE edgegrasp::protocol edgegrasp::server_net
+target_link_libraries(edgegrasp-loadgen PRIVATE edgegrasp::protocol edgegrasp::link
   edgegrasp::edge_fw CLI11::CLI11 fmt::fmt Boost::headers OpenSSL::SSL edgegrasp::warnings)
 
 # Decode + detect per frame on each backend (Google Benchmark; ratios vs baselines in the run).

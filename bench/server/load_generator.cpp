@@ -34,9 +34,9 @@
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/link/tls.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/parser.hpp"
-#include "edgegrasp/server/net/tls_config.hpp"
 
 namespace asio = boost::asio;
 namespace ep = edgegrasp::protocol;
@@ -307,7 +307,7 @@ int main(int argc, char** argv) {
   std::vector<asio::ssl::context> contexts;
   contexts.reserve(s.devices.size());
   for (const auto& d : s.devices) {
-    contexts.push_back(edgegrasp::server::net::make_client_tls_context(
+    contexts.push_back(edgegrasp::link::make_client_tls_context(
         {o.ca, o.cert_dir + "/" + d + ".crt", o.cert_dir + "/" + d + ".key"}));
   }
   asio::io_context io;

@@ -6,7 +6,7 @@ if(NOT (TARGET edgegrasp-server AND TARGET edgegrasp-encode))
   return()
 endif()
 edgegrasp_add_test(e2e_server_test SOURCES server_e2e_test.cpp
-  LIBS edgegrasp::server_client edgegrasp::server_infer)
+  LIBS edgegrasp::link edgegrasp::server_infer)
 add_dependencies(e2e_server_test edgegrasp-server edgegrasp-encode)
 find_program(PROMTOOL promtool)
 target_compile_definitions(e2e_server_test PRIVATE

@@ -20,16 +20,16 @@
 #include <thread>
 
 #include "../server/net/test_pki.hpp"
+#include "edgegrasp/link/connection.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/header.hpp"
-#include "edgegrasp/server/client/client.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
 
 namespace fs = std::filesystem;
 namespace ep = edgegrasp::protocol;
-namespace ec = edgegrasp::server::client;
+namespace el = edgegrasp::link;
 namespace ei = edgegrasp::server::infer;
 using namespace std::chrono_literals;
 
@@ -186,13 +186,13 @@ class ServerProcess {
   [[nodiscard]] std::uint16_t port() const { return port_; }
   [[nodiscard]] std::uint16_t metrics_port() const { return metrics_port_; }
 
-  ec::ClientOptions client(const std::string& device) const {
+  el::ConnectionOptions client(const std::string& device) const {
     const auto& pki = edgegrasp::test::test_pki_dir();
-    ec::ClientOptions o;
+    el::ConnectionOptions o;
     o.port = port_;
     o.timeout = 60s;  // first inference under ASan warms LibTorch up
-    o.tls = edgegrasp::server::net::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
-                                             pki + "/devices/" + device + ".key"};
+    o.tls = el::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
+                         pki + "/devices/" + device + ".key"};
     return o;
   }
   std::string s_client(const std::string& flags) const {
@@ -247,7 +247,7 @@ TEST(E2E, Latents_RealRobotsOverTlsGetGrasps) {
   std::atomic<int> answered{0};
   for (const std::string device : {"robot-1", "robot-2"}) {
     robots.emplace_back([&, device] {
-      ec::Client c(server.client(device));
+      el::Connection c(server.client(device));
       const auto ack = c.hello(hello(device, model));
       ASSERT_EQ(ack.status, ep::ErrorCode::kOk) << ack.reason;
       for (int i = 0; i < 3; ++i) {
@@ -348,7 +348,7 @@ TEST(E2E, Hello_UnknownModelAndForeignIdentityRefusedWithReason) {
   const auto model = ei::load_codec_model(kEgm);
   ServerProcess server;
   {
-    ec::Client c(server.client("robot-1"));
+    el::Connection c(server.client("robot-1"));
     auto h = hello("robot-1", model);
     h.model_id ^= 1;
     const auto ack = c.hello(h);
@@ -356,12 +356,12 @@ TEST(E2E, Hello_UnknownModelAndForeignIdentityRefusedWithReason) {
     EXPECT_NE(ack.reason.find("not held"), std::string::npos) << ack.reason;
   }
   {
-    ec::Client c(server.client("robot-2"));
+    el::Connection c(server.client("robot-2"));
     const auto ack = c.hello(hello("robot-1", model));  // robot-2's certificate
     EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
   }
   {
-    ec::Client c(server.client("intruder"));  // valid certificate, not on the allowlist
+    el::Connection c(server.client("intruder"));  // valid certificate, not on the allowlist
     const auto ack = c.hello(hello("intruder", model));
     EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
   }
@@ -373,7 +373,7 @@ TEST(E2E, Hello_UnknownModelAndForeignIdentityRefusedWithReason) {
 TEST(E2E, Sigterm_DrainsInFlightFrameSendsByeExitsZero) {
   const auto model = ei::load_codec_model(kEgm);
   ServerProcess server;
-  ec::Client c(server.client("robot-1"));
+  el::Connection c(server.client("robot-1"));
   ASSERT_EQ(c.hello(hello("robot-1", model)).status, ep::ErrorCode::kOk);
   c.send(latent_frame(model));  // warm-up: the first inference is the slowest
   ASSERT_TRUE(c.receive().has_value());

@@ -49,11 +49,4 @@ ssl::context make_server_tls_context(const TlsFiles& files) {
   return ctx;
 }
 
-ssl::context make_client_tls_context(const TlsFiles& files) {
-  ssl::context ctx(ssl::context::tls_client);
-  load_common(ctx, files);
-  ctx.set_verify_mode(ssl::verify_peer);
-  return ctx;
-}
-
 }  // namespace edgegrasp::server::net

@@ -1,3 +1,3 @@
 edgegrasp_add_test(server_allowlist_test SOURCES allowlist_test.cpp LIBS edgegrasp::server_net)
 edgegrasp_add_test(server_session_test SOURCES session_test.cpp
-  LIBS edgegrasp::server_net edgegrasp::server_client)
+  LIBS edgegrasp::server_net edgegrasp::link)

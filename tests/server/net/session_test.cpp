@@ -12,7 +12,7 @@
 #include <mutex>
 #include <thread>
 
-#include "edgegrasp/server/client/client.hpp"
+#include "edgegrasp/link/connection.hpp"
 #include "edgegrasp/server/net/server.hpp"
 #include "edgegrasp/server/net/tls_config.hpp"
 #include "test_pki.hpp"
@@ -20,7 +20,7 @@
 namespace asio = boost::asio;
 namespace ep = edgegrasp::protocol;
 namespace en = edgegrasp::server::net;
-namespace ec = edgegrasp::server::client;
+namespace el = edgegrasp::link;
 using namespace std::chrono_literals;
 
 namespace {
@@ -132,22 +132,22 @@ class SessionTest : public ::testing::Test {
     io_.stop();
     for (auto& t : threads_) t.join();
   }
-  ec::ClientOptions options(const std::string& device, bool tls = true) const {
+  el::ConnectionOptions options(const std::string& device, bool tls = true) const {
     const auto& pki = edgegrasp::test::test_pki_dir();
-    ec::ClientOptions o;
+    el::ConnectionOptions o;
     o.port = server_->port();
     o.timeout = 3s;
     if (tls)
-      o.tls = en::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
+      o.tls = el::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
                            pki + "/devices/" + device + ".key"};
     return o;
   }
-  static ep::Envelope expect_message(ec::Client& c) {
+  static ep::Envelope expect_message(el::Connection& c) {
     auto m = c.receive();
     if (!m) throw std::runtime_error("connection closed");
     return *m;
   }
-  static ep::Error expect_error_then_close(ec::Client& c) {
+  static ep::Error expect_error_then_close(el::Connection& c) {
     const auto m = expect_message(c);
     const auto* e = std::get_if<ep::Error>(&m.message);
     if (e == nullptr)
@@ -172,7 +172,7 @@ class SessionTest : public ::testing::Test {
 
 TEST_F(SessionTest, Hello_AcceptedWhenCertificateMatchesDeviceId) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   const auto ack = c.hello(hello_for("robot-1"));
   EXPECT_EQ(ack.status, ep::ErrorCode::kOk);
   EXPECT_EQ(ack.version, 1);
@@ -182,7 +182,7 @@ TEST_F(SessionTest, Hello_AcceptedWhenCertificateMatchesDeviceId) {
 
 TEST_F(SessionTest, Frame_AnsweredWithGraspsNamingItsSeq) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   const auto seq = c.send(raw_frame(33, 2));
   const auto m = expect_message(c);
@@ -196,7 +196,7 @@ TEST_F(SessionTest, Frame_AnsweredWithGraspsNamingItsSeq) {
 
 TEST_F(SessionTest, Ping_EchoedAsPong) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   c.send(ep::Ping{123456});
   const auto m = expect_message(c);
@@ -207,7 +207,7 @@ TEST_F(SessionTest, Ping_EchoedAsPong) {
 
 TEST_F(SessionTest, Hello_DeviceIdOtherThanCertificateRefusedUnauthorized) {
   start();
-  ec::Client c(options("intruder"));  // allowlisted, valid cert, but claims to be robot-1
+  el::Connection c(options("intruder"));  // allowlisted, valid cert, but claims to be robot-1
   const auto ack = c.hello(hello_for("robot-1"));
   EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
   EXPECT_NE(ack.reason.find("certificate"), std::string::npos) << ack.reason;
@@ -216,7 +216,7 @@ TEST_F(SessionTest, Hello_DeviceIdOtherThanCertificateRefusedUnauthorized) {
 
 TEST_F(SessionTest, Hello_DeviceNotOnAllowlistRefused) {
   start();
-  ec::Client c(options("robot-2"));  // valid certificate from the right CA, not allowlisted
+  el::Connection c(options("robot-2"));  // valid certificate from the right CA, not allowlisted
   const auto ack = c.hello(hello_for("robot-2"));
   EXPECT_EQ(ack.status, ep::ErrorCode::kUnauthorized);
   EXPECT_NE(ack.reason.find("allowlist"), std::string::npos) << ack.reason;
@@ -224,7 +224,7 @@ TEST_F(SessionTest, Hello_DeviceNotOnAllowlistRefused) {
 
 TEST_F(SessionTest, Hello_UnknownModelRefusedWithReason) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   const auto ack = c.hello(hello_for("robot-1", 0xdeadbeefULL));
   EXPECT_EQ(ack.status, ep::ErrorCode::kUnknownModel);
   EXPECT_NE(ack.reason.find("0x00000000deadbeef"), std::string::npos) << ack.reason;
@@ -241,10 +241,10 @@ TEST_F(SessionTest, Handshake_CertificateFromAnotherCaRefused) {
   // so the refusal shows at the first exchange at the latest.
   EXPECT_THROW(
       {
-        ec::Client c(o);
+        el::Connection c(o);
         (void)c.hello(hello_for("robot-1"));
       },
-      ec::ClientError);
+      el::LinkError);
 }
 
 TEST_F(SessionTest, Handshake_NoClientCertificateRefused) {
@@ -255,18 +255,18 @@ TEST_F(SessionTest, Handshake_NoClientCertificateRefused) {
   o.tls->key_file = pki + "/server.key";   // the server cert is not a clientAuth cert
   EXPECT_THROW(
       {
-        ec::Client c(o);
+        el::Connection c(o);
         (void)c.hello(hello_for("robot-1"));
       },
-      ec::ClientError);
+      el::LinkError);
   EXPECT_GE(metrics_.connections_refused.load(), 1U);
 }
 
 TEST_F(SessionTest, Malformed_BadMagicGetsErrorAndOtherSessionsKeepRunning) {
   start();
-  ec::Client good(options("robot-1"));
+  el::Connection good(options("robot-1"));
   ASSERT_EQ(good.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
-  ec::Client bad(options("intruder"));
+  el::Connection bad(options("intruder"));
   ASSERT_EQ(bad.hello(hello_for("intruder")).status, ep::ErrorCode::kOk);
   std::vector<std::uint8_t> junk(24, 0x42);
   bad.send_bytes(junk);
@@ -279,7 +279,7 @@ TEST_F(SessionTest, Malformed_BadMagicGetsErrorAndOtherSessionsKeepRunning) {
 
 TEST_F(SessionTest, OutOfOrder_SeqNotIncreasingIsUnexpectedMessage) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   c.send(ep::Envelope{10, hello_for("robot-1")});
   ASSERT_TRUE(std::holds_alternative<ep::HelloAck>(expect_message(c).message));
   c.send(ep::Envelope{10, raw_frame()});
@@ -288,14 +288,14 @@ TEST_F(SessionTest, OutOfOrder_SeqNotIncreasingIsUnexpectedMessage) {
 
 TEST_F(SessionTest, OutOfOrder_FrameBeforeHelloIsUnexpectedMessage) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   c.send(raw_frame());
   EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnexpectedMessage);
 }
 
 TEST_F(SessionTest, OutOfOrder_SecondHelloIsUnexpectedMessage) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   c.send(hello_for("robot-1"));
   EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kUnexpectedMessage);
@@ -303,7 +303,7 @@ TEST_F(SessionTest, OutOfOrder_SecondHelloIsUnexpectedMessage) {
 
 TEST_F(SessionTest, Frame_SchemeNotAgreedInHelloIsUnsupportedScheme) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   auto h = hello_for("robot-1");
   h.schemes = ep::scheme_bit(ep::Scheme::kLatent);
   ASSERT_EQ(c.hello(h).status, ep::ErrorCode::kOk);
@@ -313,7 +313,7 @@ TEST_F(SessionTest, Frame_SchemeNotAgreedInHelloIsUnsupportedScheme) {
 
 TEST_F(SessionTest, Frame_ProcessingFailureGetsErrorWithProcessorsCode) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   auto f = raw_frame(1, 1);
   f.data = {0xEE, 0, 0};  // the fake refuses frames starting with 0xEE
@@ -327,16 +327,16 @@ TEST_F(SessionTest, Frame_ProcessingFailureGetsErrorWithProcessorsCode) {
 TEST_F(SessionTest, Limits_ConnectionOverLimitGetsOverloaded) {
   limits_.max_connections = 1;
   start();
-  ec::Client first(options("robot-1"));
+  el::Connection first(options("robot-1"));
   ASSERT_EQ(first.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
-  ec::Client second(options("intruder"));
+  el::Connection second(options("intruder"));
   EXPECT_EQ(expect_error_then_close(second).code, ep::ErrorCode::kOverloaded);
 }
 
 TEST_F(SessionTest, Limits_IdleSessionTimesOut) {
   limits_.idle_timeout = 200ms;
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kTimeout);
 }
@@ -360,7 +360,7 @@ TEST_F(SessionTest, Limits_SilentTcpClientClosedAfterHandshakeTimeout) {
 TEST_F(SessionTest, Limits_PayloadAboveLimitIsTooLarge) {
   limits_.max_payload = 1000;
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   c.send(raw_frame(100, 10));  // 3000 bytes of RGB
   EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kTooLarge);
@@ -370,7 +370,7 @@ TEST_F(SessionTest, Limits_PayloadAboveLimitIsTooLarge) {
 // (shutting_down), then EOF, and the drain callback runs once the session is gone.
 TEST_F(SessionTest, Drain_FinishesInFlightFrameThenSendsBye) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   processor_.hold();
   const auto seq = c.send(raw_frame());
@@ -392,7 +392,7 @@ TEST_F(SessionTest, Drain_FinishesInFlightFrameThenSendsBye) {
 
 TEST_F(SessionTest, Bye_FromRobotAnsweredAfterInFlightFrames) {
   start();
-  ec::Client c(options("robot-1"));
+  el::Connection c(options("robot-1"));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   processor_.hold();
   c.send(raw_frame());
@@ -407,7 +407,7 @@ TEST_F(SessionTest, Bye_FromRobotAnsweredAfterInFlightFrames) {
 
 TEST_F(SessionTest, Insecure_PlaintextWorksWhenServerRunsWithoutTls) {
   start(/*tls=*/false);
-  ec::Client c(options("robot-1", /*tls=*/false));
+  el::Connection c(options("robot-1", /*tls=*/false));
   ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   c.send(raw_frame());
   EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(c).message));
@@ -415,6 +415,6 @@ TEST_F(SessionTest, Insecure_PlaintextWorksWhenServerRunsWithoutTls) {
 
 TEST_F(SessionTest, Tls_PlaintextClientRefusedByTlsServer) {
   start();
-  ec::Client c(options("robot-1", /*tls=*/false));
-  EXPECT_THROW((void)c.hello(hello_for("robot-1")), ec::ClientError);
+  el::Connection c(options("robot-1", /*tls=*/false));
+  EXPECT_THROW((void)c.hello(hello_for("robot-1")), el::LinkError);
 }

@@ -1,6 +1,7 @@
 #pragma once
-// TLS 1.3 contexts for the robots' port. Both sides authenticate: the server presents its
+// The TLS 1.3 context of the robots' port. Both sides authenticate: the server presents its
 // certificate and requires a client certificate chaining to the deployment CA (mutual TLS).
+// The robot's side is edgegrasp::link::make_client_tls_context.
 #include <boost/asio/ssl/context.hpp>
 #include <string>
 
@@ -15,9 +16,5 @@ struct TlsFiles {
 // TLS 1.3 only (min = max = 1.3), verify_peer + fail_if_no_peer_cert. Throws
 // std::runtime_error naming the file when one cannot be loaded or the key does not match.
 [[nodiscard]] boost::asio::ssl::context make_server_tls_context(const TlsFiles& files);
-
-// The robot (and load generator) side: TLS 1.3 only, verifies the server against `ca_file` and
-// `server_name` (DNS or IP SAN), presents its own certificate.
-[[nodiscard]] boost::asio::ssl::context make_client_tls_context(const TlsFiles& files);
 
 }  // namespace edgegrasp::server::net

@@ -1,4 +1,4 @@
-#include "edgegrasp/server/client/client.hpp"
+#include "edgegrasp/link/connection.hpp"
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
@@ -10,13 +10,13 @@
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/parser.hpp"
 
-namespace edgegrasp::server::client {
+namespace edgegrasp::link {
 
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 using TlsStream = asio::ssl::stream<tcp::socket>;
 
-struct Client::Impl {
+struct Connection::Impl {
   asio::io_context io;
   std::optional<asio::ssl::context> tls_ctx;
   std::unique_ptr<TlsStream> tls;
@@ -46,7 +46,7 @@ struct Client::Impl {
       socket().close(ignored);
       io.restart();
       io.run();  // lets the cancelled operation complete
-      throw ClientError("timed out after " + std::to_string(limit.count()) + " ms");
+      throw LinkError("timed out after " + std::to_string(limit.count()) + " ms");
     }
     return result;
   }
@@ -59,25 +59,25 @@ struct Client::Impl {
         asio::async_write(*plain, asio::buffer(bytes.data(), bytes.size()), handler);
       }
     });
-    if (ec) throw ClientError("write: " + ec.message());
+    if (ec) throw LinkError("write: " + ec.message());
   }
 };
 
-Client::Client(const ClientOptions& options) : impl_(std::make_unique<Impl>()) {
+Connection::Connection(const ConnectionOptions& options) : impl_(std::make_unique<Impl>()) {
   auto& d = *impl_;
   d.timeout = options.timeout;
   tcp::resolver resolver(d.io);
   boost::system::error_code ec;
   const auto endpoints = resolver.resolve(options.host, std::to_string(options.port), ec);
-  if (ec) throw ClientError("resolve " + options.host + ": " + ec.message());
+  if (ec) throw LinkError("resolve " + options.host + ": " + ec.message());
   if (options.tls) {
     try {
-      d.tls_ctx.emplace(net::make_client_tls_context(*options.tls));
+      d.tls_ctx.emplace(make_client_tls_context(*options.tls));
     } catch (const std::exception& e) {
-      throw ClientError(e.what());
+      throw LinkError(e.what());
     }
     d.tls = std::make_unique<TlsStream>(d.io, *d.tls_ctx);
-    d.tls->set_verify_callback(asio::ssl::host_name_verification(options.server_name));
+    verify_server_name(*d.tls, options.server_name);
   } else {
     d.plain = std::make_unique<tcp::socket>(d.io);
   }
@@ -86,39 +86,39 @@ Client::Client(const ClientOptions& options) : impl_(std::make_unique<Impl>()) {
         d.socket(), endpoints,
         [handler](const boost::system::error_code& e, const tcp::endpoint&) { handler(e); });
   });
-  if (ec) throw ClientError("connect: " + ec.message());
+  if (ec) throw LinkError("connect: " + ec.message());
   d.socket().set_option(tcp::no_delay(true));
   if (d.tls) {
     ec = d.run(d.timeout, [&](auto&& handler) {
       d.tls->async_handshake(asio::ssl::stream_base::client, handler);
     });
-    if (ec) throw ClientError("TLS handshake: " + ec.message());
+    if (ec) throw LinkError("TLS handshake: " + ec.message());
   }
 }
 
-Client::~Client() = default;
+Connection::~Connection() = default;
 
-std::uint32_t Client::send(protocol::Message message) {
+std::uint32_t Connection::send(protocol::Message message) {
   const auto seq = ++impl_->seq;
   send(protocol::Envelope{seq, std::move(message)});
   return seq;
 }
 
-void Client::send(const protocol::Envelope& envelope) {
+void Connection::send(const protocol::Envelope& envelope) {
   impl_->seq = std::max(impl_->seq, envelope.seq);
   const auto bytes = protocol::encode(envelope);
   impl_->write(bytes);
 }
 
-void Client::send_bytes(std::span<const std::uint8_t> bytes) {
+void Connection::send_bytes(std::span<const std::uint8_t> bytes) {
   impl_->write(bytes);
 }
 
-std::optional<protocol::Envelope> Client::receive() {
+std::optional<protocol::Envelope> Connection::receive() {
   return receive(impl_->timeout);
 }
 
-std::optional<protocol::Envelope> Client::receive(std::chrono::milliseconds timeout) {
+std::optional<protocol::Envelope> Connection::receive(std::chrono::milliseconds timeout) {
   auto& d = *impl_;
   std::array<std::uint8_t, 16 * 1024> chunk{};
   for (;;) {
@@ -129,7 +129,7 @@ std::optional<protocol::Envelope> Client::receive(std::chrono::milliseconds time
     d.pending_offset += before - in.size();
     if (event.kind == protocol::ParseEvent::Kind::kMessage) return d.parser.message();
     if (event.kind == protocol::ParseEvent::Kind::kError) {
-      throw ClientError("corrupt stream from server: " + event.detail);
+      throw LinkError("corrupt stream from server: " + event.detail);
     }
     if (d.eof) return std::nullopt;
     std::size_t got = 0;
@@ -156,22 +156,22 @@ std::optional<protocol::Envelope> Client::receive(std::chrono::milliseconds time
         d.eof = true;
         continue;
       }
-      throw ClientError("read: " + ec.message());
+      throw LinkError("read: " + ec.message());
     }
   }
 }
 
-protocol::HelloAck Client::hello(const protocol::Hello& hello) {
+protocol::HelloAck Connection::hello(const protocol::Hello& hello) {
   send(hello);
   auto reply = receive();
-  if (!reply) throw ClientError("server closed the connection instead of HELLO_ACK");
+  if (!reply) throw LinkError("server closed the connection instead of HELLO_ACK");
   if (auto* ack = std::get_if<protocol::HelloAck>(&reply->message)) return *ack;
   if (auto* error = std::get_if<protocol::Error>(&reply->message)) {
-    throw ClientError("server sent ERROR " + std::string(protocol::to_string(error->code)) + ": " +
-                      error->text);
+    throw LinkError("server sent ERROR " + std::string(protocol::to_string(error->code)) + ": " +
+                    error->text);
   }
-  throw ClientError("expected HELLO_ACK, got " +
-                    std::string(protocol::to_string(protocol::type_of(reply->message))));
+  throw LinkError("expected HELLO_ACK, got " +
+                  std::string(protocol::to_string(protocol::type_of(reply->message))));
 }
 
-}  // namespace edgegrasp::server::client
+}  // namespace edgegrasp::link
