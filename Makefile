@@ -16,7 +16,7 @@ bench:
 	scripts/bench.sh
 
 models:
-	scripts/bootstrap.sh
+	scripts/bootstrap.sh --models
 	scripts/models.sh
 
 format:

@@ -66,3 +66,8 @@ endif()
 
 add_executable(edgegrasp-encode tools/encode_main.cpp)
 target_link_libraries(edgegrasp-encode PRIVATE edgegrasp::edge_fw edgegrasp::warnings)
+
+# The robot: offloading-scheme selection, the camera/table calibration and the application.
+add_subdirectory(offload)
+add_subdirectory(calib)
+add_subdirectory(app)

@@ -20,9 +20,16 @@ PACKAGES=(
   python3 python3-pytest python3-numpy python3-scipy python3-torch python3-torchvision python3-onnx
   python3-matplotlib python3-skimage python3-sklearn python3-pil python3-opencv opencv-doc
   libopenblas0-openmp libtcmalloc-minimal4
+  # photo textures of the rendered grasp scenes' leave-out set (training/render/sources.py)
+  mypaint-data-extras
   # hardware-in-loop VM (vcan) and metrics checks
   qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
 )
+
+# `make models` (scripts/bootstrap.sh --models) also renders scenes with Blender (~300 MB).
+if [ "${1:-}" = "--models" ]; then
+  PACKAGES+=(blender)
+fi
 
 # The edge boards' own libraries for the cross builds (Debian multiarch): OpenSSL for the robot's
 # TLS link and the model-id SHA-256 check, Boost for Asio's CMake package. They co-install with

@@ -19,3 +19,15 @@ if(TARGET edgegrasp-demo-client)
   target_compile_definitions(e2e_server_test PRIVATE
     EDGEGRASP_DEMO_CLIENT_BIN="$<TARGET_FILE:edgegrasp-demo-client>")
 endif()
+
+# The robot loop: edgegrasp-edge against the real server (TLS, shipped models).
+if(TARGET edgegrasp-edge)
+  find_package(nlohmann_json 3 REQUIRED)
+  edgegrasp_add_test(e2e_edge_loop_test SOURCES edge_loop_e2e_test.cpp
+    LIBS edgegrasp::link nlohmann_json::nlohmann_json)
+  add_dependencies(e2e_edge_loop_test edgegrasp-server edgegrasp-edge)
+  target_compile_definitions(e2e_edge_loop_test PRIVATE
+    EDGEGRASP_SERVER_BIN="$<TARGET_FILE:edgegrasp-server>"
+    EDGEGRASP_EDGE_BIN="$<TARGET_FILE:edgegrasp-edge>"
+    EDGEGRASP_HAS_TORCH=$<BOOL:${EDGEGRASP_SERVER_TORCH}>)
+endif()

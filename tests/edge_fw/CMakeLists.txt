@@ -38,3 +38,6 @@ add_test(NAME EncodeTool.GoldenRawImage_WritesTheGoldenBitstream
 set_tests_properties(EncodeTool.GoldenRawImage_WritesTheGoldenBitstream PROPERTIES TIMEOUT 300)
 edgegrasp_add_test(edge_fw_optimized_add_test SOURCES optimized_add_test.cpp
                    LIBS edgegrasp::edge_fw_kernels)
+add_subdirectory(offload)
+add_subdirectory(calib)
+add_subdirectory(app)

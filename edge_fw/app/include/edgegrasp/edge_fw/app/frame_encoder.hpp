@@ -1,0 +1,41 @@
+#pragma once
+// One captured RGB image -> the FRAME a scheme puts on the wire (protocol/SPEC.md §5.3):
+//   LATENT  the int8 learned encoder and the rANS coder (the collaborative scheme)
+//   JPEG    libturbojpeg at a configured quality (edge offloading with compression)
+//   RAW     the pixels as captured (the paper's pure edge offloading)
+// Each encoder is planned once for a fixed image size and reuses its buffers: after the first
+// frame, encode() allocates only if the caller's Frame::data has less capacity than needed.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/model_file.hpp"
+#include "edgegrasp/protocol/messages.hpp"
+
+namespace edgegrasp::edge_fw::app {
+
+class FrameEncoder {
+ public:
+  virtual ~FrameEncoder() = default;
+  virtual protocol::Scheme scheme() const = 0;
+  // A short stable name for logs and configuration: "latent:encoder_1", "jpeg:q75", "raw".
+  virtual const std::string& name() const = 0;
+  // `rgb` is height x width x 3 (the size given at construction). Writes the whole FRAME into
+  // `out`; false with `error` set when the image has the wrong size or coding failed.
+  virtual bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out, std::string& error) = 0;
+};
+
+// The model's step and shapes come from the .egm; `model` must outlive the encoder.
+std::unique_ptr<FrameEncoder> make_latent_encoder(const model::ModelFile& model, std::string name,
+                                                  std::int32_t height, std::int32_t width,
+                                                  std::uint32_t threads, std::string& error);
+std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width);
+// nullptr with `error` when this build has no libturbojpeg or the quality is not 1..100.
+std::unique_ptr<FrameEncoder> make_jpeg_encoder(std::int32_t height, std::int32_t width,
+                                                int quality, std::string& error);
+bool have_jpeg() noexcept;
+
+}  // namespace edgegrasp::edge_fw::app

@@ -1,0 +1,301 @@
+#include "edgegrasp/edge_fw/app/edge_loop.hpp"
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <numbers>
+#include <string_view>
+
+#include "edgegrasp/edge_fw/calib/arm_message.hpp"
+#include "edgegrasp/edge_fw/offload/decision_json.hpp"
+
+namespace edgegrasp::edge_fw::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms(std::chrono::nanoseconds d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+std::uint64_t to_us(hal::TimePoint t) {
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
+}
+
+calib::GraspPx to_px(const protocol::Grasp& g) {
+  return {static_cast<double>(g.cx), static_cast<double>(g.cy), static_cast<double>(g.width),
+          static_cast<double>(g.height), static_cast<double>(g.angle)};
+}
+
+}  // namespace
+
+EdgeLoop::EdgeLoop(LoopConfig config, hal::Camera& camera,
+                   std::vector<std::unique_ptr<FrameEncoder>> encoders, offload::Selector selector,
+                   link::RobotLink& link, GripperPort gripper,
+                   const calib::Calibration& calibration, std::FILE* log, std::FILE* arm_messages)
+    : config_(std::move(config)),
+      camera_(camera),
+      encoders_(std::move(encoders)),
+      selector_(std::move(selector)),
+      link_(link),
+      gripper_(std::move(gripper)),
+      calibration_(calibration),
+      log_(log),
+      arm_(arm_messages),
+      rgb_(camera.format().frame_bytes()) {
+  in_flight_.reserve(config_.depth + 4);
+}
+
+LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
+  const auto period = config_.fps > 0 ? std::chrono::duration_cast<hal::Duration>(
+                                            std::chrono::duration<double>(1.0 / config_.fps))
+                                      : hal::Duration::zero();
+  while (!stop.load()) {
+    auto now = hal::TimePoint(Clock::now().time_since_epoch());
+    if (gripper_.poll) gripper_.poll(now);
+    const bool done = config_.max_frames != 0 && finished_ >= config_.max_frames;
+    if (config_.burst > 0 && burst_left_ == 0 && in_flight_.empty()) {
+      ++burst_;
+      burst_left_ = config_.burst;
+    }
+    const bool room = config_.burst > 0 ? burst_left_ > 0 : in_flight_.size() < config_.depth;
+    const bool may_send =
+        !done && !camera_ended_ && link_.connected() && room &&
+        (config_.max_frames == 0 || finished_ + in_flight_.size() < config_.max_frames) &&
+        now >= next_capture_;
+    if (may_send) {
+      // A burst is captured back to back; the rate limit paces bursts, not their frames.
+      if (config_.burst == 0 || burst_left_ == config_.burst) {
+        next_capture_ = std::max(next_capture_ + period, now);
+      }
+      if (capture_and_send(now)) {
+        if (burst_left_ > 0) --burst_left_;
+        continue;  // look for the next frame before waiting
+      }
+    }
+    if ((done || camera_ended_) && in_flight_.empty()) break;
+    // Short waits keep the gripper's driver polled (it needs <= heartbeat/2 = 50 ms).
+    if (auto e = link_.next_event(std::chrono::milliseconds(5))) on_event(*e);
+    expire(hal::TimePoint(Clock::now().time_since_epoch()));
+  }
+  totals_.stale_after_reconnect = link_.stats().stale_answers;
+  return totals_;
+}
+
+bool EdgeLoop::capture_and_send(hal::TimePoint now) {
+  InFlight f;
+  const auto t0 = Clock::now();
+  const auto result = camera_.capture(rgb_, f.info);
+  if (result == hal::CameraResult::kEndOfStream) {
+    camera_ended_ = true;
+    return false;
+  }
+  if (result != hal::CameraResult::kOk) {
+    ++totals_.camera_errors;
+    return false;
+  }
+  ++totals_.captured;
+  const auto t1 = Clock::now();
+  f.capture_ms = ms(t1 - t0);
+  f.decision = selector_.decide(f.info.timestamp);
+  auto& encoder = *encoders_[f.decision.option];
+  std::string error;
+  if (!encoder.encode(rgb_, to_us(f.info.timestamp), frame_, error)) {
+    ++totals_.encode_errors;
+    std::fprintf(log_, "{\"event\":\"encode_error\",\"option\":\"%s\",\"error\":\"%s\"}\n",
+                 encoder.name().c_str(), error.c_str());
+    selector_.set_available(f.decision.option, false);
+    return false;
+  }
+  f.encode_ms = ms(Clock::now() - t1);
+  f.payload_bytes = frame_.data.size();
+  const auto id = link_.send(frame_);
+  if (!id) return false;  // the link went down between the check and the send
+  f.id = *id;
+  f.burst = burst_;
+  ++totals_.sent;
+  in_flight_.push_back(std::move(f));
+  (void)now;
+  return true;
+}
+
+void EdgeLoop::on_event(const link::LinkEvent& e) {
+  using K = link::LinkEvent::Kind;
+  const auto now = hal::TimePoint(e.at.time_since_epoch());
+  const auto find = [this](link::FrameId id) {
+    return std::find_if(in_flight_.begin(), in_flight_.end(),
+                        [id](const InFlight& f) { return f.id == id; });
+  };
+  switch (e.kind) {
+    case K::kConnected:
+      selector_.set_link_up(true);
+      std::fprintf(log_, "{\"event\":\"connected\",\"epoch\":%" PRIu64 ",\"max_payload\":%u}\n",
+                   e.epoch, e.ack.max_payload);
+      break;
+    case K::kDisconnected:
+      selector_.set_link_up(false);
+      // Frames of the lost connection are never answered: forget them, act on none.
+      for (const auto& f : in_flight_) log_frame(f, "lost", nullptr, nullptr, nullptr, 0.0);
+      totals_.dropped += in_flight_.size();
+      finished_ += in_flight_.size();
+      in_flight_.clear();
+      std::fprintf(log_, "{\"event\":\"disconnected\",\"epoch\":%" PRIu64 ",\"why\":\"%s\"}\n",
+                   e.epoch, e.detail.c_str());
+      break;
+    case K::kWritten: {
+      const auto it = find(e.frame);
+      if (it == in_flight_.end()) break;
+      it->written = true;
+      it->wire_bytes = e.bytes;
+      it->write_ms = ms(e.write_time);
+      selector_.on_write_complete(now, it->decision.option, {e.bytes, e.write_time, 0, false});
+      if (e.tcp) {
+        selector_.on_tcp_info(now, {static_cast<double>(e.tcp->delivery_rate_bps) / 8.0,
+                                    e.tcp->app_limited, std::chrono::microseconds(e.tcp->rtt_us)});
+      }
+      break;
+    }
+    case K::kDropped: {
+      const auto it = find(e.frame);
+      if (it == in_flight_.end()) break;
+      log_frame(*it, "dropped", nullptr, nullptr, nullptr, 0.0);
+      ++totals_.dropped;
+      ++finished_;
+      in_flight_.erase(it);
+      break;
+    }
+    case K::kGrasps: {
+      const auto it = find(e.frame);
+      if (it == in_flight_.end()) break;
+      on_answer(*it, e);
+      ++finished_;
+      in_flight_.erase(it);
+      break;
+    }
+    case K::kRtt:
+      selector_.on_rtt(now, e.rtt);
+      break;
+    case K::kServerError:
+      std::fprintf(log_, "{\"event\":\"server_error\",\"error\":\"%s\"}\n", e.detail.c_str());
+      break;
+  }
+}
+
+void EdgeLoop::on_answer(InFlight& f, const link::LinkEvent& e) {
+  ++totals_.answered;
+  const auto now = hal::TimePoint(e.at.time_since_epoch());
+  const auto age = now - f.info.timestamp;
+  const auto& g = e.grasps;
+  offload::FrameResult result;
+  result.bytes_sent = f.wire_bytes;
+  result.edge_compute = std::chrono::duration_cast<hal::Duration>(
+      std::chrono::duration<double, std::milli>(f.encode_ms));
+  result.server_compute =
+      std::chrono::microseconds(std::uint64_t{g.queue_us} + g.decode_us + g.detect_us);
+  result.latency = age;
+  selector_.on_frame_result(now, f.decision, result);
+
+  std::optional<calib::GraspPose> chosen_pose;
+  const OpeningMm opening = [&](const protocol::Grasp& grasp) -> std::optional<double> {
+    auto pose = calib::to_grasp_pose(to_px(grasp), calibration_, config_.grasp);
+    if (!pose) return std::nullopt;
+    return pose.value().opening_mm;
+  };
+  const Selection s = select_grasp(g.grasps, age, config_.limits, opening);
+  const char* outcome = "refused";
+  if (s.index) {
+    auto pose = calib::to_grasp_pose(to_px(g.grasps[*s.index]), calibration_, config_.grasp);
+    chosen_pose = pose.value();
+    if (arm_ != nullptr) {
+      calib::ArmGraspMessage m;
+      m.frame_seq = e.seq;
+      m.capture_time_us = to_us(f.info.timestamp);
+      m.pose = *chosen_pose;
+      std::fprintf(arm_, "%s\n", calib::to_json_line(m).c_str());
+      std::fflush(arm_);
+    }
+    outcome = "decided";
+    if (config_.execute && gripper_.gripper != nullptr) {
+      const auto r = gripper_.gripper->open(
+          calib::gripper_open_width_m(*chosen_pose, config_.clearance_mm), f.info.timestamp);
+      outcome = r == hal::GripperResult::kAccepted ? "executed" : "gripper_refused";
+    }
+  }
+  if (std::string_view(outcome) == "executed") {
+    ++totals_.executed;
+  } else if (!s.index) {
+    ++totals_.refused;
+  }
+  log_frame(f, outcome, &e, &s, chosen_pose ? &*chosen_pose : nullptr, ms(age));
+}
+
+void EdgeLoop::expire(hal::TimePoint now) {
+  for (auto it = in_flight_.begin(); it != in_flight_.end();) {
+    if (now - it->info.timestamp > config_.answer_timeout) {
+      log_frame(*it, "timed_out", nullptr, nullptr, nullptr, ms(now - it->info.timestamp));
+      ++totals_.timed_out;
+      ++finished_;
+      it = in_flight_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void EdgeLoop::log_frame(const InFlight& f, const char* outcome, const link::LinkEvent* answer,
+                         const Selection* selection, const calib::GraspPose* pose,
+                         double total_ms) {
+  const auto& chosen = f.decision.chosen();
+  std::fprintf(log_,
+               "{\"event\":\"frame\",\"frame\":%" PRIu64 ",\"camera_seq\":%" PRIu64
+               ",\"outcome\":\"%s\",\"option\":\"%.*s\",\"scheme\":\"%.*s\",\"probe\":%s,"
+               "\"bytes\":%zu,\"wire_bytes\":%zu,\"capture_ms\":%.3f,\"encode_ms\":%.3f,"
+               "\"write_ms\":%.3f,\"burst\":%" PRIu64 ",\"t_capture_us\":%" PRIu64
+               ",\"t_log_us\":%" PRIu64,
+               f.id, f.info.sequence, outcome, static_cast<int>(chosen.name.size()),
+               chosen.name.data(), static_cast<int>(to_string(chosen.scheme).size()),
+               to_string(chosen.scheme).data(), f.decision.probe ? "true" : "false",
+               f.payload_bytes, f.wire_bytes, f.capture_ms, f.encode_ms, f.write_ms, f.burst,
+               to_us(f.info.timestamp), to_us(hal::TimePoint(Clock::now().time_since_epoch())));
+  if (answer != nullptr) {
+    const auto& g = answer->grasps;
+    std::fprintf(log_,
+                 ",\"seq\":%u,\"server\":{\"queue_ms\":%.3f,\"decode_ms\":%.3f,\"detect_ms\":%.3f},"
+                 "\"grasps\":%zu",
+                 answer->seq, g.queue_us / 1000.0, g.decode_us / 1000.0, g.detect_us / 1000.0,
+                 g.grasps.size());
+    if (!g.grasps.empty()) {
+      const auto& b = g.grasps.front();
+      std::fprintf(log_,
+                   ",\"best_px\":{\"cx\":%.2f,\"cy\":%.2f,\"width\":%.2f,\"height\":%.2f,"
+                   "\"angle\":%.4f,\"score\":%.4f}",
+                   static_cast<double>(b.cx), static_cast<double>(b.cy),
+                   static_cast<double>(b.width), static_cast<double>(b.height),
+                   static_cast<double>(b.angle), static_cast<double>(b.score));
+    }
+  }
+  if (total_ms > 0) std::fprintf(log_, ",\"total_ms\":%.3f", total_ms);
+  if (selection != nullptr) {
+    if (selection->index && pose != nullptr) {
+      const auto& g = answer->grasps.grasps[*selection->index];
+      std::fprintf(log_,
+                   ",\"grasp\":{\"index\":%zu,\"px\":{\"cx\":%.2f,\"cy\":%.2f,\"width\":%.2f,"
+                   "\"height\":%.2f,\"angle\":%.4f,\"score\":%.4f},\"opening_mm\":%.2f,"
+                   "\"position_mm\":[%.2f,%.2f,%.2f],\"yaw_deg\":%.2f}",
+                   *selection->index, static_cast<double>(g.cx), static_cast<double>(g.cy),
+                   static_cast<double>(g.width), static_cast<double>(g.height),
+                   static_cast<double>(g.angle), static_cast<double>(g.score), pose->opening_mm,
+                   pose->position_mm.x(), pose->position_mm.y(), pose->position_mm.z(),
+                   pose->yaw_rad * 180.0 / std::numbers::pi);
+    } else {
+      const auto why = to_string(selection->refusal);
+      std::fprintf(log_, ",\"refusal\":\"%.*s\"", static_cast<int>(why.size()), why.data());
+    }
+  }
+  std::fprintf(log_, ",\"decision\":%s}\n", offload::decision_json(f.decision).c_str());
+  std::fflush(log_);
+}
+
+}  // namespace edgegrasp::edge_fw::app

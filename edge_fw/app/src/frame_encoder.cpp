@@ -1,0 +1,178 @@
+#include "edgegrasp/edge_fw/app/frame_encoder.hpp"
+
+#include <algorithm>
+#include <vector>
+
+#include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+
+#if EDGEGRASP_EDGE_APP_HAVE_JPEG
+#include <turbojpeg.h>
+#endif
+
+namespace edgegrasp::edge_fw::app {
+
+namespace {
+
+std::size_t rgb_bytes(std::int32_t h, std::int32_t w) {
+  return static_cast<std::size_t>(h) * static_cast<std::size_t>(w) * 3U;
+}
+
+// The FRAME fields every image scheme shares (SPEC §5.3: channels 3, the image's size, 1/255).
+void image_frame_fields(protocol::Frame& f, protocol::Scheme scheme, std::int32_t h, std::int32_t w,
+                        std::uint64_t capture_us) {
+  f.capture_us = capture_us;
+  f.scheme = scheme;
+  f.channels = 3;
+  f.height = f.image_height = static_cast<std::uint16_t>(h);
+  f.width = f.image_width = static_cast<std::uint16_t>(w);
+  f.scale = 1.0F / 255.0F;
+  f.zero_point = 0;
+}
+
+bool check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::int32_t w,
+                std::string& error) {
+  if (rgb.size() == rgb_bytes(h, w)) return true;
+  error = "image of " + std::to_string(rgb.size()) + " bytes, expected " + std::to_string(h) + "x" +
+          std::to_string(w) + "x3";
+  return false;
+}
+
+class LatentEncoder final : public FrameEncoder {
+ public:
+  LatentEncoder(const model::ModelFile& model, model::Encoder encoder, std::string name)
+      : model_(model),
+        encoder_(std::move(encoder)),
+        name_(std::move(name)),
+        stream_(codec::max_bitstream_bytes(encoder_.latent_shape().elements())) {}
+
+  protocol::Scheme scheme() const override { return protocol::Scheme::kLatent; }
+  const std::string& name() const override { return name_; }
+
+  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
+              std::string& error) override {
+    const auto h = encoder_.input_height(), w = encoder_.input_width();
+    if (!check_size(rgb, h, w, error)) return false;
+    const auto latent = encoder_.encode(rgb);
+    const auto coded = codec::encode_latent(latent, model_.tables, stream_);
+    if (coded.error != entropy::Error::kOk) {
+      error = "rANS coding failed: " + std::string(entropy::to_string(coded.error));
+      return false;
+    }
+    auto data = std::move(out.data);  // keep the caller's capacity
+    out = codec::latent_frame(model_, encoder_.latent_shape(), h, w, {}, capture_us);
+    data.assign(stream_.begin(), stream_.begin() + static_cast<std::ptrdiff_t>(coded.bytes));
+    out.data = std::move(data);
+    return true;
+  }
+
+ private:
+  const model::ModelFile& model_;
+  model::Encoder encoder_;
+  std::string name_;
+  std::vector<std::uint8_t> stream_;
+};
+
+class RawEncoder final : public FrameEncoder {
+ public:
+  RawEncoder(std::int32_t h, std::int32_t w) : h_(h), w_(w) {}
+  protocol::Scheme scheme() const override { return protocol::Scheme::kRaw; }
+  const std::string& name() const override { return name_; }
+  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
+              std::string& error) override {
+    if (!check_size(rgb, h_, w_, error)) return false;
+    image_frame_fields(out, protocol::Scheme::kRaw, h_, w_, capture_us);
+    out.data.assign(rgb.begin(), rgb.end());
+    return true;
+  }
+
+ private:
+  std::int32_t h_, w_;
+  std::string name_ = "raw";
+};
+
+#if EDGEGRASP_EDGE_APP_HAVE_JPEG
+class JpegEncoder final : public FrameEncoder {
+ public:
+  JpegEncoder(std::int32_t h, std::int32_t w, int quality, tjhandle handle)
+      : h_(h),
+        w_(w),
+        quality_(quality),
+        handle_(handle),
+        name_("jpeg:q" + std::to_string(quality)) {
+    // tjBufSize is the worst case, so tjCompress2 never reallocates (TJFLAG_NOREALLOC).
+    buffer_.resize(tjBufSize(w, h, TJSAMP_420));
+  }
+  ~JpegEncoder() override { tjDestroy(handle_); }
+  JpegEncoder(const JpegEncoder&) = delete;
+  JpegEncoder& operator=(const JpegEncoder&) = delete;
+
+  protocol::Scheme scheme() const override { return protocol::Scheme::kJpeg; }
+  const std::string& name() const override { return name_; }
+  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
+              std::string& error) override {
+    if (!check_size(rgb, h_, w_, error)) return false;
+    unsigned char* dst = buffer_.data();
+    unsigned long size = buffer_.size();
+    if (tjCompress2(handle_, rgb.data(), w_, 0, h_, TJPF_RGB, &dst, &size, TJSAMP_420, quality_,
+                    TJFLAG_NOREALLOC | TJFLAG_FASTDCT) != 0) {
+      error = std::string("JPEG compression failed: ") + tjGetErrorStr2(handle_);
+      return false;
+    }
+    image_frame_fields(out, protocol::Scheme::kJpeg, h_, w_, capture_us);
+    out.data.assign(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(size));
+    return true;
+  }
+
+ private:
+  std::int32_t h_, w_;
+  int quality_;
+  tjhandle handle_;
+  std::string name_;
+  std::vector<unsigned char> buffer_;
+};
+#endif
+
+}  // namespace
+
+std::unique_ptr<FrameEncoder> make_latent_encoder(const model::ModelFile& model, std::string name,
+                                                  std::int32_t height, std::int32_t width,
+                                                  std::uint32_t threads, std::string& error) {
+  auto encoder = model::Encoder::create(model, height, width, kernels::best_isa(), &error,
+                                        model::Encoder::Plan::kReuse, threads);
+  if (!encoder) return nullptr;
+  return std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name));
+}
+
+std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width) {
+  return std::make_unique<RawEncoder>(height, width);
+}
+
+bool have_jpeg() noexcept {
+  return EDGEGRASP_EDGE_APP_HAVE_JPEG != 0;
+}
+
+std::unique_ptr<FrameEncoder> make_jpeg_encoder(std::int32_t height, std::int32_t width,
+                                                int quality, std::string& error) {
+#if EDGEGRASP_EDGE_APP_HAVE_JPEG
+  if (quality < 1 || quality > 100) {
+    error = "JPEG quality " + std::to_string(quality) + " is not in 1..100";
+    return nullptr;
+  }
+  tjhandle handle = tjInitCompress();
+  if (handle == nullptr) {
+    error = "libturbojpeg: cannot create a compressor";
+    return nullptr;
+  }
+  return std::make_unique<JpegEncoder>(height, width, quality, handle);
+#else
+  (void)height;
+  (void)width;
+  (void)quality;
+  error = "this build has no libturbojpeg (libturbojpeg0-dev for the target): no JPEG scheme";
+  return nullptr;
+#endif
+}
+
+}  // namespace edgegrasp::edge_fw::app

@@ -1,0 +1,189 @@
+// The robot loop end to end: the real edgegrasp-edge process (synthetic camera, AUTO scheme, the
+// in-process CANopen gripper emulator on the in-memory bus) against the real edgegrasp-server with
+// TLS 1.3 and the shipped models. The edge's JSON log lines are the observable behaviour.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "server_process.hpp"
+
+namespace fs = std::filesystem;
+using edgegrasp::test::ServerProcess;
+using edgegrasp::test::work_dir;
+using json = nlohmann::json;
+using namespace std::chrono_literals;
+
+namespace {
+
+const std::string kSrc = EDGEGRASP_SOURCE_DIR;
+
+// The edge as a child process; its JSON log goes to a file, stderr to another.
+class EdgeProcess {
+ public:
+  EdgeProcess(std::uint16_t port, const std::string& name, std::vector<std::string> extra) {
+    const auto& pki = edgegrasp::test::test_pki_dir();
+    log_ = work_dir() / (name + ".jsonl");
+    err_ = work_dir() / (name + ".err");
+    std::vector<std::string> args = {EDGEGRASP_EDGE_BIN,
+                                     "--port",
+                                     std::to_string(port),
+                                     "--ca",
+                                     pki + "/ca.crt",
+                                     "--cert",
+                                     pki + "/devices/robot-1.crt",
+                                     "--key",
+                                     pki + "/devices/robot-1.key",
+                                     "--device",
+                                     "robot-1",
+                                     "--models",
+                                     kSrc + "/models/codec",
+                                     "--calibration",
+                                     kSrc + "/edge_fw/app/config/sim_camera.json",
+                                     "--accuracy-table",
+                                     kSrc + "/models/codec/grasp_accuracy/results.json",
+                                     "--log",
+                                     log_.string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const int fd = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, 2);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+  }
+  ~EdgeProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  // The exit status, or -1 if it did not exit within `limit`.
+  int wait(std::chrono::seconds limit) {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(20ms);
+    }
+    return -1;
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  std::vector<json> lines() const {
+    std::ifstream in(log_);
+    std::vector<json> out;
+    for (std::string line; std::getline(in, line);) {
+      if (!line.empty()) out.push_back(json::parse(line));
+    }
+    return out;
+  }
+  std::string stderr_text() const {
+    std::ifstream in(err_);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  }
+  // Waits until `pred` holds for the log lines so far.
+  template <class Pred>
+  bool wait_for(Pred pred, std::chrono::seconds limit) const {
+    const auto deadline = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < deadline) {
+      try {
+        if (pred(lines())) return true;
+      } catch (const json::parse_error&) {
+        // a line being written
+      }
+      std::this_thread::sleep_for(50ms);
+    }
+    return false;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  fs::path log_, err_;
+};
+
+std::vector<json> events(const std::vector<json>& lines, const std::string& kind) {
+  std::vector<json> out;
+  for (const auto& l : lines) {
+    if (l.at("event") == kind) out.push_back(l);
+  }
+  return out;
+}
+
+}  // namespace
+
+// Given the server and the edge with AUTO, when the edge runs 12 frames of synthetic scenes, then
+// every frame is answered, grasps are executed on the CANopen gripper with openings inside its
+// range, every frame line carries the decision's inputs, and the edge exits 0 after BYE.
+TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
+  ServerProcess server({}, {1});
+  EdgeProcess edge(server.port(), "auto",
+                   {"--scheme", "auto", "--point", "1", "--frames", "12", "--objects", "1-3"});
+  ASSERT_EQ(edge.wait(240s), 0) << edge.stderr_text();
+  const auto lines = edge.lines();
+  const auto frames = events(lines, "frame");
+  ASSERT_EQ(frames.size(), 12u) << edge.stderr_text();
+  int executed = 0;
+  for (const auto& f : frames) {
+    EXPECT_TRUE(f.contains("seq")) << f.dump();  // answered
+    ASSERT_TRUE(f.contains("decision")) << f.dump();
+    EXPECT_TRUE(f.at("decision").contains("options")) << f.dump();
+    EXPECT_GT(f.at("bytes").get<int>(), 0);
+    if (f.at("outcome") == "executed") {
+      ++executed;
+      const double mm = f.at("grasp").at("opening_mm").get<double>();
+      EXPECT_GE(mm, 0.0);
+      EXPECT_LE(mm, 85.0 - 10.0);  // the gripper's stroke less both clearances
+    } else {
+      EXPECT_TRUE(f.contains("refusal")) << f.dump();
+    }
+  }
+  EXPECT_GE(executed, 6) << "most synthetic scenes have a graspable object in range";
+  const auto summary = events(lines, "summary");
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].at("answered").get<int>(), 12);
+  EXPECT_EQ(summary[0].at("executed").get<int>(), executed);
+  EXPECT_EQ(events(lines, "gripper").size(), 1u);
+}
+
+// Given a running loop, when the server is killed and a new one starts on the same port, then
+// the edge stops acting (its frames are lost, not executed), reconnects by itself and executes
+// grasps again; SIGTERM then ends it with exit 0.
+TEST(EdgeLoopE2E, ServerKilled_EdgeReconnectsAndResumes) {
+  auto server = std::make_unique<ServerProcess>(std::vector<std::string>{}, std::vector<int>{1});
+  const auto port = server->port();
+  EdgeProcess edge(port, "reconnect",
+                   {"--scheme", "latent", "--point", "1", "--fps", "10", "--objects", "1-3"});
+  ASSERT_TRUE(edge.wait_for([](const auto& l) { return events(l, "frame").size() >= 3; }, 180s))
+      << edge.stderr_text();
+  server.reset();  // SIGKILL
+  ASSERT_TRUE(edge.wait_for([](const auto& l) { return !events(l, "disconnected").empty(); }, 30s));
+  ServerProcess again({}, {1}, port);
+  ASSERT_TRUE(edge.wait_for(
+      [](const auto& l) {
+        int after = 0;
+        bool reconnected = false;
+        for (const auto& e : l) {
+          if (e.at("event") == "connected" && e.at("epoch").template get<int>() >= 2) {
+            reconnected = true;
+          }
+          if (reconnected && e.at("event") == "frame" && e.contains("seq")) ++after;
+        }
+        return after >= 3;
+      },
+      180s))
+      << edge.stderr_text();
+  edge.signal(SIGTERM);
+  EXPECT_EQ(edge.wait(30s), 0) << edge.stderr_text();
+  const auto lines = edge.lines();
+  const auto summary = events(lines, "summary");
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].at("signal"), true);
+  EXPECT_GE(summary[0].at("connects").get<int>(), 2);
+}

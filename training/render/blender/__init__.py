@@ -1,0 +1,1 @@
+"""The parts that run inside Blender (bpy, mathutils): scene building, settling, rendering."""
