@@ -88,11 +88,16 @@ class EdgeProcess {
     std::ifstream in(err_);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   }
-  // Waits until `pred` holds for the log lines so far.
+  // Waits until `pred` holds for the log lines so far; false at once if the edge exited.
   template <class Pred>
-  bool wait_for(Pred pred, std::chrono::seconds limit) const {
+  bool wait_for(Pred pred, std::chrono::seconds limit) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
     while (std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (pid_ > 0 && ::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return pred(lines());
+      }
       try {
         if (pred(lines())) return true;
       } catch (const json::parse_error&) {
@@ -124,7 +129,9 @@ std::vector<json> events(const std::vector<json>& lines, const std::string& kind
 TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
   ServerProcess server({}, {1});
   EdgeProcess edge(server.port(), "auto",
-                   {"--scheme", "auto", "--point", "1", "--frames", "12", "--objects", "1-3"});
+                   {"--scheme", "auto", "--point", "1", "--frames", "12", "--objects", "1-3",
+                    // The sanitizer build's server takes up to ~1.5 s a frame on 2 busy cores.
+                    "--max-age-ms", "10000"});
   ASSERT_EQ(edge.wait(240s), 0) << edge.stderr_text();
   const auto lines = edge.lines();
   const auto frames = events(lines, "frame");
@@ -141,7 +148,11 @@ TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
       EXPECT_GE(mm, 0.0);
       EXPECT_LE(mm, 85.0 - 10.0);  // the gripper's stroke less both clearances
     } else {
-      EXPECT_TRUE(f.contains("refusal")) << f.dump();
+      // Not executed: refused by the selector (with the reason), or decided but refused by the
+      // gripper driver (never silently).
+      EXPECT_TRUE(f.contains("refusal") ||
+                  f.at("outcome").get<std::string>().rfind("gripper", 0) == 0)
+          << f.dump();
     }
   }
   EXPECT_GE(executed, 6) << "most synthetic scenes have a graspable object in range";
@@ -159,7 +170,8 @@ TEST(EdgeLoopE2E, ServerKilled_EdgeReconnectsAndResumes) {
   auto server = std::make_unique<ServerProcess>(std::vector<std::string>{}, std::vector<int>{1});
   const auto port = server->port();
   EdgeProcess edge(port, "reconnect",
-                   {"--scheme", "latent", "--point", "1", "--fps", "10", "--objects", "1-3"});
+                   {"--scheme", "latent", "--point", "1", "--fps", "10", "--objects", "1-3",
+                    "--max-age-ms", "10000"});
   ASSERT_TRUE(edge.wait_for([](const auto& l) { return events(l, "frame").size() >= 3; }, 180s))
       << edge.stderr_text();
   server.reset();  // SIGKILL

@@ -24,6 +24,47 @@ std::uint64_t to_us(hal::TimePoint t) {
       std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
 }
 
+// A JSON string literal of `text` (quotes, backslashes and control characters escaped).
+std::string quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+const char* gripper_outcome(hal::GripperResult r) {
+  switch (r) {
+    case hal::GripperResult::kAccepted:
+      return "executed";
+    case hal::GripperResult::kStale:
+      return "gripper_refused_stale";
+    case hal::GripperResult::kNotReady:
+      return "gripper_not_ready";
+    case hal::GripperResult::kBusy:
+      return "gripper_busy";
+    case hal::GripperResult::kInvalidArgument:
+      return "gripper_refused_argument";
+  }
+  return "gripper_refused";
+}
+
+// One event line, flushed at once: a supervisor tailing the log sees it when it happens.
+void log_event(std::FILE* log, std::string_view kind, const std::string& fields) {
+  std::fprintf(log, "{\"event\":%s%s%s}\n", quoted(kind).c_str(), fields.empty() ? "" : ",",
+               fields.c_str());
+  std::fflush(log);
+}
+
 calib::GraspPx to_px(const protocol::Grasp& g) {
   return {static_cast<double>(g.cx), static_cast<double>(g.cy), static_cast<double>(g.width),
           static_cast<double>(g.height), static_cast<double>(g.angle)};
@@ -70,7 +111,7 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
       if (config_.burst == 0 || burst_left_ == config_.burst) {
         next_capture_ = std::max(next_capture_ + period, now);
       }
-      if (capture_and_send(now)) {
+      if (capture_and_send()) {
         if (burst_left_ > 0) --burst_left_;
         continue;  // look for the next frame before waiting
       }
@@ -84,7 +125,7 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
   return totals_;
 }
 
-bool EdgeLoop::capture_and_send(hal::TimePoint now) {
+bool EdgeLoop::capture_and_send() {
   InFlight f;
   const auto t0 = Clock::now();
   const auto result = camera_.capture(rgb_, f.info);
@@ -104,8 +145,8 @@ bool EdgeLoop::capture_and_send(hal::TimePoint now) {
   std::string error;
   if (!encoder.encode(rgb_, to_us(f.info.timestamp), frame_, error)) {
     ++totals_.encode_errors;
-    std::fprintf(log_, "{\"event\":\"encode_error\",\"option\":\"%s\",\"error\":\"%s\"}\n",
-                 encoder.name().c_str(), error.c_str());
+    log_event(log_, "encode_error",
+              "\"option\":" + quoted(encoder.name()) + ",\"error\":" + quoted(error));
     selector_.set_available(f.decision.option, false);
     return false;
   }
@@ -117,7 +158,6 @@ bool EdgeLoop::capture_and_send(hal::TimePoint now) {
   f.burst = burst_;
   ++totals_.sent;
   in_flight_.push_back(std::move(f));
-  (void)now;
   return true;
 }
 
@@ -131,8 +171,9 @@ void EdgeLoop::on_event(const link::LinkEvent& e) {
   switch (e.kind) {
     case K::kConnected:
       selector_.set_link_up(true);
-      std::fprintf(log_, "{\"event\":\"connected\",\"epoch\":%" PRIu64 ",\"max_payload\":%u}\n",
-                   e.epoch, e.ack.max_payload);
+      log_event(log_, "connected",
+                "\"epoch\":" + std::to_string(e.epoch) +
+                    ",\"max_payload\":" + std::to_string(e.ack.max_payload));
       break;
     case K::kDisconnected:
       selector_.set_link_up(false);
@@ -141,8 +182,8 @@ void EdgeLoop::on_event(const link::LinkEvent& e) {
       totals_.dropped += in_flight_.size();
       finished_ += in_flight_.size();
       in_flight_.clear();
-      std::fprintf(log_, "{\"event\":\"disconnected\",\"epoch\":%" PRIu64 ",\"why\":\"%s\"}\n",
-                   e.epoch, e.detail.c_str());
+      log_event(log_, "disconnected",
+                "\"epoch\":" + std::to_string(e.epoch) + ",\"why\":" + quoted(e.detail));
       break;
     case K::kWritten: {
       const auto it = find(e.frame);
@@ -178,7 +219,7 @@ void EdgeLoop::on_event(const link::LinkEvent& e) {
       selector_.on_rtt(now, e.rtt);
       break;
     case K::kServerError:
-      std::fprintf(log_, "{\"event\":\"server_error\",\"error\":\"%s\"}\n", e.detail.c_str());
+      log_event(log_, "server_error", "\"error\":" + quoted(e.detail));
       break;
   }
 }
@@ -220,7 +261,7 @@ void EdgeLoop::on_answer(InFlight& f, const link::LinkEvent& e) {
     if (config_.execute && gripper_.gripper != nullptr) {
       const auto r = gripper_.gripper->open(
           calib::gripper_open_width_m(*chosen_pose, config_.clearance_mm), f.info.timestamp);
-      outcome = r == hal::GripperResult::kAccepted ? "executed" : "gripper_refused";
+      outcome = gripper_outcome(r);
     }
   }
   if (std::string_view(outcome) == "executed") {

@@ -157,6 +157,8 @@ GripperRig open_gripper(const Options& o, const hal::Clock& clock, std::FILE* lo
   if (o.gripper == "none") return rig;
   hal::canopen::GripperConfig config;
   config.node_id = static_cast<std::uint8_t>(o.node);
+  // The driver's own freshness gate is the loop's: one age limit from capture to command.
+  config.max_command_age = std::chrono::milliseconds(o.max_age_ms);
   if (o.gripper == "sim") {
     rig.network = std::make_unique<hal::sim::MemoryCanNetwork>(clock);
     rig.emulator_port = rig.network->attach();

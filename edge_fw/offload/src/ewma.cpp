@@ -14,6 +14,7 @@ Duration Ewma::age(TimePoint now) const {
 
 SampleFate Ewma::add(TimePoint now, double sample, Duration spans) {
   if (!std::isfinite(sample) || sample < 0) return SampleFate::kRejected;
+  if (!holding(now)) held_side_ = 0;  // an unconfirmed outlier expires
   if (count_ == 0 || age(now) > config_.stale_after || !(config_.outlier_ratio > 1.0) ||
       spans >= config_.half_life) {
     held_side_ = 0;
@@ -39,6 +40,8 @@ SampleFate Ewma::add(TimePoint now, double sample, Duration spans) {
   }
   held_ = sample;
   held_side_ = side;
+  held_at_ = now;
+  held_spans_ = spans;
   return SampleFate::kHeld;
 }
 

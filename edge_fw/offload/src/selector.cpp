@@ -155,7 +155,7 @@ Decision Selector::decide(TimePoint now) {
       worth_probing[i] = eligible[i] && !dominated(d, i, {eligible.data(), n});
     }
     const std::span<const bool> probe_view(worth_probing.data(), n);
-    const bool link_quiet = !throughput_.holding() && !rtt_.holding();
+    const bool link_quiet = !throughput_.holding(now) && !rtt_.holding(now);
     if (const auto probe = probes_.pick(now, step.option, predicted_view, probe_view, link_quiet)) {
       d.option = *probe;
       d.reason = Reason::kProbe;
@@ -210,7 +210,10 @@ void Selector::on_frame_result(TimePoint now, const Decision& decision, const Fr
   if (network && result.server_compute >= Duration::zero()) {
     o.server_s.add(now, seconds(result.server_compute));
   }
-  if (network) {
+  const bool measured = result.latency >= Duration::zero() &&
+                        result.edge_compute >= Duration::zero() &&
+                        result.server_compute >= Duration::zero();
+  if (network && measured) {
     // The bytes crossed the link before the answer could leave: a lower bound on the rate.
     const auto rtt_half =
         std::chrono::duration_cast<Duration>(std::chrono::duration<double>(0.5 * decision.rtt_s));

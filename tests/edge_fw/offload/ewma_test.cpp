@@ -81,6 +81,18 @@ TEST(Ewma, OutliersOnBothSides_AreNoLevelShift) {
   EXPECT_EQ(e.value(), 1.0);
 }
 
+// Given a held outlier no sample confirms, then after half_life + 2 × its span (0.5 + 2 × 0.1 s)
+// the estimator is no longer holding, and the next outlier starts a new run instead of shifting.
+TEST(Ewma, UnconfirmedOutlier_ExpiresAfterHalfLifePlusTwiceItsSpan) {
+  Ewma e({}, 0);
+  for (int i = 0; i < 10; ++i) e.add(at(i * 0.03), 1.0);
+  EXPECT_EQ(e.add(at(0.30), 50.0, dur(0.1)), SampleFate::kHeld);
+  EXPECT_TRUE(e.holding(at(0.99)));
+  EXPECT_FALSE(e.holding(at(1.01)));
+  EXPECT_EQ(e.add(at(1.01), 50.0), SampleFate::kHeld);
+  EXPECT_EQ(e.value(), 1.0);
+}
+
 // Given an estimate last fed 3 s ago (stale_after 2 s), then a far-off sample is taken as it is
 // and, the old weight having decayed by 2^-6, it nearly replaces the value.
 TEST(Ewma, AfterAnIdlePeriod_NextSampleIsTaken) {

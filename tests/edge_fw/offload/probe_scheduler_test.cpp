@@ -88,6 +88,32 @@ TEST(ProbeScheduler, ConfirmRequest_IsServedOnTheNextFrame) {
   EXPECT_EQ(s.pick(at(0.06), 0, p, e), std::nullopt);  // spacing: 0.5 s after the last probe
 }
 
+// Given a due candidate, when the link is not quiet (an estimator holds a possible change), then
+// no scheduled probe starts, but a confirmation request still is served.
+TEST(ProbeScheduler, LinkNotQuiet_OnlyConfirmationsRun) {
+  ProbeScheduler s;
+  const std::array<double, 3> p{0.1, 0.1, 0.1};
+  const std::array<bool, 3> e{true, true, true};
+  EXPECT_EQ(s.pick(at(0), 0, p, e, false), std::nullopt);
+  EXPECT_EQ(s.pick(at(0), 0, p, e, true), 1u);
+  s.request_confirm(2);
+  EXPECT_EQ(s.pick(at(0), 0, p, e, false), 2u);
+}
+
+// Given min_frames_between = 4, then at least 4 frames separate two probes.
+TEST(ProbeScheduler, MinFramesBetween_CapsTheProbeShare) {
+  ProbeConfig c;
+  c.min_frames_between = 4;
+  ProbeScheduler s(c);
+  const std::array<double, 6> p{0.1, 0.1, 0.1, 0.1, 0.1, 0.1};
+  const std::array<bool, 6> e{true, true, true, true, true, true};
+  const auto probes = run(s, p, e, 10, 10);  // 10 frames/s: five candidates would want 5/s
+  for (std::size_t i = 1; i < probes.size(); ++i) {
+    EXPECT_GE(probes[i].t - probes[i - 1].t, 0.5 - 1e-9);
+  }
+  EXPECT_GE(probes.size(), 19u);
+}
+
 TEST(ProbeScheduler, ZeroPeriod_DisablesProbes) {
   ProbeConfig c;
   c.period = Duration::zero();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <tuple>
 
@@ -13,6 +14,13 @@ namespace edgegrasp::edge_fw::offload {
 namespace {
 
 using test::kMbit;
+
+// EDGEGRASP_OFFLOAD_SEEDS / EDGEGRASP_OFFLOAD_JITTER widen the sweep by hand (README figures);
+// ctest runs the defaults.
+double env_or(const char* name, double fallback) {
+  const char* v = std::getenv(name);
+  return v ? std::atof(v) : fallback;
+}
 
 std::size_t index_of(const std::vector<test::SimOption>& options, const std::string& name) {
   for (std::size_t i = 0; i < options.size(); ++i) {
@@ -48,37 +56,47 @@ TEST_P(RateChangeTest, RateChanges_FollowsWithinTwoSecondsWithoutFlapping) {
     options = {options[index_of(options, "latent2")], options[index_of(options, "local")]};
   }
   const std::vector<OptionSpec> specs = test::specs(options);
-  std::string error;
-  auto selector = Selector::create({}, specs, test::kOriginalAccuracy, &error);
-  ASSERT_TRUE(selector) << error;
-
-  constexpr double kChange = 8.0;
-  const test::Link link{c.before_mbit * kMbit, c.after_mbit * kMbit, kChange};
-  test::SimConfig config;
-  config.duration_s = kChange + 6.0;
-  config.fps = fps;
-  const auto frames = test::simulate(*selector, options, link, config);
-
   const std::size_t before = index_of(options, c.best_before);
   const std::size_t after = index_of(options, c.best_after);
-  const double settled_before = test::settled_on(
-      std::vector<test::SimFrame>(frames.begin(),
-                                  std::find_if(frames.begin(), frames.end(),
-                                               [&](const auto& f) { return f.t >= kChange; })),
-      before);
-  EXPECT_LE(settled_before, kChange - 5.0) << "not settled on " << c.best_before << " before";
-  EXPECT_EQ(test::switches(frames, kChange - 5.0, kChange), 0);
+  constexpr double kChange = 8.0;
+  const test::Link link{c.before_mbit * kMbit, c.after_mbit * kMbit, kChange};
 
-  const double settled_after = test::settled_on(frames, after);
-  EXPECT_LE(settled_after - kChange, 2.0)
-      << "on " << c.best_after << " only from t = " << settled_after;
-  // At most the one switch (or two via an intermediate option) after the change.
-  EXPECT_LE(test::switches(frames, kChange, config.duration_s), 2);
+  // Three jitter sequences: the result must not hinge on one lucky run.
+  const auto seeds = static_cast<std::uint64_t>(env_or("EDGEGRASP_OFFLOAD_SEEDS", 3));
+  double worst = 0;
+  double probe_share = 0;
+  for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::string error;
+    auto selector = Selector::create({}, specs, test::kOriginalAccuracy, &error);
+    ASSERT_TRUE(selector) << error;
+    test::SimConfig config;
+    config.duration_s = kChange + 6.0;
+    config.fps = fps;
+    config.seed = seed;
+    config.jitter = env_or("EDGEGRASP_OFFLOAD_JITTER", config.jitter);
+    const auto frames = test::simulate(*selector, options, link, config);
 
-  int probes = 0;
-  for (const auto& f : frames) probes += f.probe ? 1 : 0;
-  std::printf("%s at %.0f fps: %zu frames, %d probes, on %s %.3f s after the change\n", c.label,
-              fps, frames.size(), probes, c.best_after, settled_after - kChange);
+    const auto change =
+        std::find_if(frames.begin(), frames.end(), [&](const auto& f) { return f.t >= kChange; });
+    const double settled_before =
+        test::settled_on(std::vector<test::SimFrame>(frames.begin(), change), before);
+    EXPECT_LE(settled_before, kChange - 5.0) << "not settled on " << c.best_before << " before";
+    EXPECT_EQ(test::switches(frames, kChange - 5.0, kChange), 0);
+
+    const double settled_after = test::settled_on(frames, after);
+    EXPECT_LE(settled_after - kChange, 2.0)
+        << "on " << c.best_after << " only from t = " << settled_after;
+    // At most the one switch (or two via an intermediate option) after the change.
+    EXPECT_LE(test::switches(frames, kChange, config.duration_s), 2);
+
+    int probes = 0;
+    for (const auto& f : frames) probes += f.probe ? 1 : 0;
+    worst = std::max(worst, settled_after - kChange);
+    probe_share += probes / static_cast<double>(frames.size()) / static_cast<double>(seeds);
+  }
+  std::printf("%s at %.0f fps: on %s at most %.3f s after the change; %.1f %% of frames probes\n",
+              c.label, fps, c.best_after, worst, 100 * probe_share);
 }
 
 // Expected bests from the latency of each option, 10 ms RTT (ms, R in bytes/ms): RAW 31 + 230400/R,

@@ -115,12 +115,24 @@ TEST(Selector, NothingEligible_FallsBackToTheMostAccurateAndSaysSo) {
   }
 }
 
-// Given three options with close predictions and no feedback, when 10 s of frames are decided at
-// 30 frames/s, then the current option never changes, each other option is probed 9–11 times
-// (period 1 s), every probe is flagged and is the only kind of frame off the current option.
+OptionSpec latent(const char* name, double bytes, double edge_ms) {
+  OptionSpec o;
+  o.name = name;
+  o.scheme = Scheme::kLatent;
+  o.accuracy = 0.94;
+  o.nominal_bytes = bytes;
+  o.nominal_edge_compute = dur(edge_ms * 1e-3);
+  o.nominal_server_compute = std::chrono::milliseconds(25);
+  return o;
+}
+
+// Given three options trading bytes for compute (81, 83 and 89 ms predicted at the priors, none
+// dominated) and no feedback, when 10 s of frames are decided at 30 frames/s, then the current
+// option never changes, each other option is probed 9–11 times (period 1 s), every probe is
+// flagged and is the only kind of frame off the current option.
 TEST(Selector, Probes_AtThePeriodOnEachNonCurrentOption_CurrentUnchanged) {
-  auto specs = test::specs(test::issue_options());
-  specs = {specs[kJpeg], specs[kLatent0], specs[kLatent2]};
+  const std::vector<OptionSpec> specs{latent("a", 2000, 20), latent("b", 1000, 30),
+                                      latent("c", 500, 40)};
   Selector s = make(specs);
   std::map<std::size_t, int> probes;
   std::size_t current = 99;
@@ -137,6 +149,18 @@ TEST(Selector, Probes_AtThePeriodOnEachNonCurrentOption_CurrentUnchanged) {
     EXPECT_NE(option, current);
     EXPECT_GE(n, 9) << option;
     EXPECT_LE(n, 11) << option;
+  }
+}
+
+// Given latent0 and latent2 where latent0 has more bytes and more compute, then latent0 can
+// never be predicted better and is never probed.
+TEST(Selector, DominatedOption_IsNeverProbed) {
+  auto specs = test::specs(test::issue_options());
+  specs = {specs[kLatent0], specs[kLatent2]};
+  Selector s = make(specs);
+  for (int i = 0; i < 150; ++i) {
+    const Decision d = s.decide(at(i / 30.0));
+    EXPECT_EQ(d.option, 1u) << i;
   }
 }
 
@@ -242,6 +266,21 @@ TEST(Selector, Measurements_ShowInTheNextDecision) {
   EXPECT_EQ(next.options[d.option].bytes, 900);
   EXPECT_NEAR(next.options[d.option].edge_compute_s, 0.050, 1e-12);
   EXPECT_NEAR(next.options[d.option].server_compute_s, 0.030, 1e-12);
+}
+
+// Given a result that reports only the bytes (compute times and latency left "not measured"),
+// then the option's compute estimates keep their priors and the model gets no observation.
+TEST(Selector, UnmeasuredResultFields_LeaveTheEstimatesAlone) {
+  Selector s = make(test::specs(test::issue_options()));
+  const Decision d = s.decide(at(0));
+  FrameResult r;
+  r.bytes_sent = 1000;
+  s.on_frame_result(at(0.1), d, r);
+  const Decision next = s.decide(at(0.12));
+  EXPECT_EQ(next.options[d.option].bytes, 1000);
+  EXPECT_NEAR(next.options[d.option].edge_compute_s, 0.037, 1e-12);
+  EXPECT_NEAR(next.options[d.option].server_compute_s, 0.025, 1e-12);
+  EXPECT_EQ(s.model().observations(), 0u);
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ class EdgeLoop {
     bool written = false;
   };
 
-  bool capture_and_send(hal::TimePoint now);
+  bool capture_and_send();
   void on_event(const link::LinkEvent& e);
   void on_answer(InFlight& f, const link::LinkEvent& e);
   void log_frame(const InFlight& f, const char* outcome, const link::LinkEvent* answer,

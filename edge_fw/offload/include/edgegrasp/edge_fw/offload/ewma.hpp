@@ -13,9 +13,12 @@
 //
 // Outliers: a sample beyond ×/÷ outlier_ratio of the estimate is held, not applied. If the next
 // sample is also beyond the ratio on the same side, the two are a level shift: the estimate jumps
-// to their mean (so a real change costs one extra sample, a lone spike costs nothing). After
-// stale_after without any sample the estimate is not trusted to judge outliers and the next sample
-// is taken as it is.
+// to their mean (so a real change costs one extra sample, a lone spike costs nothing). A held
+// sample no second one follows within half_life + 2 × its span is dropped as a spike (a source
+// that went quiet, like writes that became too short to measure, must not keep the estimator
+// "unsure" forever; a sample spanning 480 ms cannot be followed sooner than ~480 ms).
+// After stale_after without any sample the estimate is not trusted to judge outliers and the next
+// sample is taken as it is.
 #include <cstdint>
 
 #include "edgegrasp/edge_fw/offload/option.hpp"
@@ -48,8 +51,11 @@ class Ewma {
   double value() const { return value_; }
   bool has_samples() const { return count_ > 0; }
   std::uint32_t count() const { return count_; }
-  /// True while an outlier is held: the next sample will tell a spike from a change.
-  bool holding() const { return held_side_ != 0; }
+  /// True while an outlier is held (for at most half_life + 2 × its span): the next sample will
+  /// tell a spike from a change.
+  bool holding(TimePoint now) const {
+    return held_side_ != 0 && now - held_at_ <= config_.half_life + 2 * held_spans_;
+  }
   /// Held outliers and level shifts so far: the estimate was (or may be) wrong.
   std::uint32_t surprises() const { return surprises_; }
   /// Time since the last applied sample; Duration::max() if none.
@@ -67,6 +73,8 @@ class Ewma {
   TimePoint last_{};
   double held_ = 0;  ///< the held outlier's value; held_side_ says which side it fell on
   int held_side_ = 0;
+  TimePoint held_at_{};
+  Duration held_spans_{};
 };
 
 }  // namespace edgegrasp::edge_fw::offload

@@ -43,12 +43,13 @@ struct SelectorConfig {
   double stale_ratio = 1.5;
 };
 
-/// One finished frame, as measured.
+/// One finished frame, as measured. A negative duration means "not measured": that estimate is
+/// left alone (and a frame without a latency does not train the model).
 struct FrameResult {
-  std::size_t bytes_sent = 0;  ///< the FRAME message's bytes (0 for LOCAL)
-  Duration edge_compute{};     ///< this frame's encode / JPEG / local detect
-  Duration server_compute{};   ///< GRASPS queue_us + decode_us + detect_us (0 for LOCAL)
-  Duration latency{};          ///< capture → grasps available on the edge
+  std::size_t bytes_sent = 0;   ///< the FRAME message's bytes (0 for LOCAL)
+  Duration edge_compute{-1};    ///< this frame's encode / JPEG / local detect
+  Duration server_compute{-1};  ///< GRASPS queue_us + decode_us + detect_us
+  Duration latency{-1};         ///< capture → grasps available on the edge
 };
 
 class Selector {

@@ -96,7 +96,9 @@ class ThroughputEstimator {
 
   ThroughputEstimate estimate(TimePoint now) const;
   /// True while a direct sample is held as a possible change of the link.
-  bool holding() const { return write_s_per_byte_.holding() || delivery_s_per_byte_.holding(); }
+  bool holding(TimePoint now) const {
+    return write_s_per_byte_.holding(now) || delivery_s_per_byte_.holding(now);
+  }
   /// Changes whenever a direct sample surprised an estimator (held outlier or level shift).
   std::uint32_t surprises() const {
     return write_s_per_byte_.surprises() + delivery_s_per_byte_.surprises();
