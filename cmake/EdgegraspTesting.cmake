@@ -11,9 +11,10 @@ include(GoogleTest)
 set(EDGEGRASP_TEST_TIMEOUT 300 CACHE STRING "Timeout of one test in seconds")
 set(EDGEGRASP_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/tests/data")
 
-# edgegrasp_add_test(<name> SOURCES <src...> LIBS <lib...>)
+# edgegrasp_add_test(<name> SOURCES <src...> LIBS <lib...> [PREFIX <p>])
+# PREFIX goes before every discovered test name ("calib." makes `ctest -R calib` select a part).
 function(edgegrasp_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "PREFIX" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main GTest::gmock
                                         edgegrasp::warnings)
@@ -21,6 +22,7 @@ function(edgegrasp_add_test name)
     EDGEGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     EDGEGRASP_TEST_DATA_DIR="${EDGEGRASP_TEST_DATA_DIR}")
   gtest_discover_tests(${name}
+    TEST_PREFIX "${ARG_PREFIX}"
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 120
     PROPERTIES TIMEOUT ${EDGEGRASP_TEST_TIMEOUT})

@@ -125,7 +125,7 @@ for r in $RATES; do
       esac
       log=$OUT/runs/r${r}_${s/:/}_b${b}.jsonl
       echo "uplink: ${r} Mbit/s, $s, burst $b"
-      edge "$log" "${args[@]}" --burst "$b" --frames "$FRAMES" --max-age-ms 60000 > /dev/null ||
+      edge "$log" "${args[@]}" --burst "$b" --frames "$FRAMES" --max-age-ms 60000 --answer-timeout-ms 120000 > /dev/null ||
         echo "uplink: run $log failed" >&2
     done
   done
@@ -134,7 +134,7 @@ done
 # --- AUTO under a rate change while streaming --------------------------------------------------
 shape 50
 edge "$OUT/runs/change.jsonl" --scheme auto --point "$AUTO_POINT" --jpeg-quality 90 \
-  --jpeg-quality 50 --fps 10 --frames 0 --max-age-ms 60000 --camera-loop > /dev/null &
+  --jpeg-quality 50 --fps 10 --frames 0 --max-age-ms 60000 --answer-timeout-ms 120000 --camera-loop > /dev/null &
 edge_pid=$!
 sleep 8
 "$PY" -c 'import time; print(time.monotonic_ns() // 1000)' > "$OUT/change_at_us.txt"

@@ -13,6 +13,10 @@ target_link_libraries(edgegrasp_server_infer
          edgegrasp::server_metrics
   PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn spdlog::spdlog fmt::fmt
           edgegrasp::warnings)
+# libturbojpeg reads a JPEG's declared size before OpenCV decodes it (decompression bombs).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SERVER_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+target_link_libraries(edgegrasp_server_infer PRIVATE PkgConfig::SERVER_TURBOJPEG)
 if(EDGEGRASP_SERVER_TORCH)
   target_sources(edgegrasp_server_infer PRIVATE src/torch_backend.cpp)
   # LibTorch's headers are third-party: include them as system headers so our warning flags

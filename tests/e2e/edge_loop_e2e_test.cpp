@@ -45,16 +45,7 @@ class EdgeProcess {
                                      "--log",
                                      log_.string()};
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = edgegrasp::test::spawn(std::move(args), "/dev/null", err_);
   }
   ~EdgeProcess() {
     if (pid_ > 0) {
@@ -63,18 +54,7 @@ class EdgeProcess {
     }
   }
   // The exit status, or -1 if it did not exit within `limit`.
-  int wait(std::chrono::seconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
-  }
+  int wait(std::chrono::seconds limit) { return edgegrasp::test::wait_exit(pid_, limit); }
   void signal(int sig) const { ::kill(pid_, sig); }
   std::vector<json> lines() const {
     std::ifstream in(log_);
@@ -93,11 +73,7 @@ class EdgeProcess {
   bool wait_for(Pred pred, std::chrono::seconds limit) {
     const auto deadline = std::chrono::steady_clock::now() + limit;
     while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (pid_ > 0 && ::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return pred(lines());
-      }
+      if (pid_ > 0 && edgegrasp::test::wait_exit(pid_, 0ms) >= 0) return pred(lines());
       try {
         if (pred(lines())) return true;
       } catch (const json::parse_error&) {
@@ -130,8 +106,9 @@ TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
   ServerProcess server({}, {1});
   EdgeProcess edge(server.port(), "auto",
                    {"--scheme", "auto", "--point", "1", "--frames", "12", "--objects", "1-3",
-                    // The sanitizer build's server takes up to ~1.5 s a frame on 2 busy cores.
-                    "--max-age-ms", "10000"});
+                    // The sanitizer build's server takes seconds a frame on 2 busy cores: the
+                    // test checks behaviour, not speed.
+                    "--max-age-ms", "60000", "--answer-timeout-ms", "120000"});
   ASSERT_EQ(edge.wait(240s), 0) << edge.stderr_text();
   const auto lines = edge.lines();
   const auto frames = events(lines, "frame");
@@ -171,7 +148,7 @@ TEST(EdgeLoopE2E, ServerKilled_EdgeReconnectsAndResumes) {
   const auto port = server->port();
   EdgeProcess edge(port, "reconnect",
                    {"--scheme", "latent", "--point", "1", "--fps", "10", "--objects", "1-3",
-                    "--max-age-ms", "10000"});
+                    "--max-age-ms", "60000", "--answer-timeout-ms", "120000"});
   ASSERT_TRUE(edge.wait_for([](const auto& l) { return events(l, "frame").size() >= 3; }, 180s))
       << edge.stderr_text();
   server.reset();  // SIGKILL

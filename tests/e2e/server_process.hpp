@@ -29,6 +29,37 @@ using namespace std::chrono_literals;
 
 inline const std::string kSrc = EDGEGRASP_SOURCE_DIR;
 
+// Starts args[0] with `args`, stdout to `out` and stderr to `err` (the same file when equal).
+inline pid_t spawn(std::vector<std::string> args, const fs::path& out, const fs::path& err) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::dup2(err == out ? fd : ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+// The exit status of `pid` (128 + signal when killed), or -1 if it is still running after
+// `limit`; `pid` becomes -1 once reaped.
+inline int wait_exit(pid_t& pid, std::chrono::milliseconds limit) {
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  int status = 0;
+  do {
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      pid = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    }
+    std::this_thread::sleep_for(20ms);
+  } while (std::chrono::steady_clock::now() < deadline);
+  return -1;
+}
+
 inline std::pair<int, std::string> run_capture(const std::string& cmd) {
   FILE* pipe = ::popen((cmd + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return {-1, ""};
@@ -97,17 +128,7 @@ class ServerProcess {
                      (torch ? ".pt" : ".onnx"));
     }
     args.insert(args.end(), extra.begin(), extra.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      ::dup2(fd, 1);
-      ::dup2(fd, 2);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
+    pid_ = spawn(std::move(args), log_, log_);
     // Loading LibTorch and the models takes seconds, more under ASan on a busy machine.
     const auto deadline = std::chrono::steady_clock::now() + 180s;
     while (!fs::exists(port_file_)) {
@@ -131,16 +152,7 @@ class ServerProcess {
   // SIGTERM, then the exit status (or -1 if it did not exit in time).
   int terminate(std::chrono::seconds limit = 60s) {
     ::kill(pid_, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    int status = 0;
-    while (std::chrono::steady_clock::now() < deadline) {
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(20ms);
-    }
-    return -1;
+    return wait_exit(pid_, limit);
   }
   [[nodiscard]] std::string log() const {
     std::ifstream in(log_);

@@ -80,6 +80,7 @@ struct Options {
   double clearance_mm = 5;
   double min_score = 0.5;
   int max_age_ms = 500;
+  int answer_timeout_ms = 3000;
   std::uint32_t depth = 2;
   std::uint32_t burst = 0;
   double fps = 0;
@@ -302,6 +303,7 @@ int run(const Options& o) {
   lc.max_frames = o.frames;
   lc.limits.min_score = o.min_score;
   lc.limits.max_age = std::chrono::milliseconds(o.max_age_ms);
+  lc.answer_timeout = std::chrono::milliseconds(o.answer_timeout_ms);
   if (rig.driver) {
     const auto& gc = rig.driver->config();
     lc.limits.min_opening_mm = gc.min_width_m * 1000.0;
@@ -405,6 +407,10 @@ int main(int argc, char** argv) {
   cli.add_option("--min-score", o.min_score)->capture_default_str();
   cli.add_option("--max-age-ms", o.max_age_ms, "oldest frame a grasp may come from")
       ->capture_default_str();
+  cli.add_option("--answer-timeout-ms", o.answer_timeout_ms,
+                 "give a frame up when unanswered this long")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 600000));
   cli.add_option("--depth", o.depth, "frames in flight")
       ->capture_default_str()
       ->check(CLI::Range(1U, 16U));

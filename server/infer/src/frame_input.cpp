@@ -3,7 +3,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <turbojpeg.h>
+
 #include <cstring>
+#include <stdexcept>
 
 #include "edgegrasp/entropy/rans_decoder.hpp"
 
@@ -26,17 +29,36 @@ Tensor planar_from_rgb(const std::uint8_t* rgb, std::int64_t h, std::int64_t w) 
 
 }  // namespace
 
+void check_image_size(const protocol::Frame& frame) {
+  const std::size_t pixels = std::size_t{frame.image_height} * frame.image_width;
+  if (pixels > kMaxImagePixels) {
+    throw FrameError(ErrorCode::kBadField, "image " + std::to_string(frame.image_width) + "x" +
+                                               std::to_string(frame.image_height) +
+                                               " is larger than this server's " +
+                                               std::to_string(kMaxImagePixels) + " pixels");
+  }
+}
+
 Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model) {
   if (frame.channels != model.latent_channels) {
     throw FrameError(ErrorCode::kBadField, "latent channels " + std::to_string(frame.channels) +
                                                " != the model's " +
                                                std::to_string(model.latent_channels));
   }
-  // The decoder output (h·f × w·f) must cover the captured image it is cropped to.
-  const auto f = model.downsample;
-  if (std::size_t{frame.height} * f < frame.image_height ||
-      std::size_t{frame.width} * f < frame.image_width) {
-    throw FrameError(ErrorCode::kBadField, "latent too small for the image size");
+  // The shape is the model's for this image size, exactly (the encoder pads to a multiple of
+  // the downsampling, models/FORMAT.md), and checked before anything is allocated: a FRAME that
+  // declares a huge latent for a small image is refused here, not by the allocator.
+  check_image_size(frame);
+  const std::size_t f = model.downsample;
+  const std::size_t want_h = (std::size_t{frame.image_height} + f - 1) / f;
+  const std::size_t want_w = (std::size_t{frame.image_width} + f - 1) / f;
+  if (frame.height != want_h || frame.width != want_w) {
+    throw FrameError(ErrorCode::kBadField, "latent is " + std::to_string(frame.height) + "x" +
+                                               std::to_string(frame.width) + ", the model makes " +
+                                               std::to_string(want_h) + "x" +
+                                               std::to_string(want_w) + " for a " +
+                                               std::to_string(frame.image_height) + "x" +
+                                               std::to_string(frame.image_width) + " image");
   }
   const std::size_t c = frame.channels, h = frame.height, w = frame.width;
   std::vector<std::int8_t> symbols(c * h * w);
@@ -58,6 +80,7 @@ Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model) {
 }
 
 Tensor raw_image(const protocol::Frame& frame) {
+  check_image_size(frame);
   const std::size_t h = frame.image_height, w = frame.image_width;
   if (frame.channels != 3 || frame.height != h || frame.width != w ||
       frame.data.size() != 3 * h * w) {
@@ -68,6 +91,23 @@ Tensor raw_image(const protocol::Frame& frame) {
 }
 
 Tensor jpeg_image(const protocol::Frame& frame) {
+  check_image_size(frame);
+  // The JPEG's own header, read before decoding: its declared size must be the FRAME's, so a
+  // small file that declares a huge image (a decompression bomb) is never decoded.
+  int jw = 0, jh = 0, subsampling = 0, colourspace = 0;
+  tjhandle header = tjInitDecompress();
+  if (header == nullptr) throw std::runtime_error("libturbojpeg: cannot create a decompressor");
+  const int rc =
+      tjDecompressHeader3(header, frame.data.data(), static_cast<unsigned long>(frame.data.size()),
+                          &jw, &jh, &subsampling, &colourspace);
+  tjDestroy(header);
+  if (rc != 0) throw FrameError(ErrorCode::kBadField, "JPEG header cannot be read");
+  if (jh != frame.image_height || jw != frame.image_width) {
+    throw FrameError(ErrorCode::kBadField, "JPEG declares " + std::to_string(jw) + "x" +
+                                               std::to_string(jh) + ", FRAME says " +
+                                               std::to_string(frame.image_width) + "x" +
+                                               std::to_string(frame.image_height));
+  }
   cv::Mat bgr;
   try {
     bgr = cv::imdecode(cv::Mat(1, static_cast<int>(frame.data.size()), CV_8UC1,

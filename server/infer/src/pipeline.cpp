@@ -103,6 +103,10 @@ void Pipeline::run_batch(std::vector<Job>& batch) {
       }
     } catch (const FrameError& e) {
       items[i].fail(e.code(), e.what());
+    } catch (const std::exception& e) {
+      // Whatever else one peer's frame provokes (bad_alloc, a codec library's error) fails
+      // that frame only, never the process.
+      items[i].fail(ErrorCode::kInternal, std::string("frame refused: ") + e.what());
     }
   }
   for (auto& [key, members] : latent_groups) {

@@ -151,3 +151,74 @@ TEST(FrameInput, CropAndStack_RoundTrip) {
   EXPECT_EQ(s.shape, (std::vector<std::int64_t>{2, 3, 2, 3}));
   EXPECT_EQ(s.data[18], 60.0f);
 }
+
+// Regression (attack run on a275e76): a ~5.8 KB FRAME declaring a 64 x 8192 x 8192 latent for a
+// 240 x 320 image made the server allocate channels x height x width bytes, and the bad_alloc
+// ended the process. Given such shapes, then the frame is refused as bad_field before anything
+// is allocated, whatever the bitstream holds.
+TEST(FrameInput, LatentSymbols_ShapeOtherThanTheModelsIsRefusedBeforeAllocating) {
+  const auto model = ei::load_codec_model(kGolden + "random_model.egm");
+  auto huge = latent_frame("tiny_29x37", 4, 5, 29, 37);
+  huge.image_height = 240;
+  huge.image_width = 320;
+  huge.height = 8192;
+  huge.width = 8192;
+  try {
+    (void)ei::latent_symbols(huge, model);
+    FAIL() << "a 8192 x 8192 latent for a 240 x 320 image was accepted";
+  } catch (const ei::FrameError& e) {
+    EXPECT_EQ(e.code(), ep::ErrorCode::kBadField);
+    EXPECT_NE(std::string(e.what()).find("30x40"), std::string::npos) << e.what();
+  }
+  // One row too many or too few is refused the same way: the shape is exact.
+  auto taller = latent_frame("tiny_29x37", 4, 5, 29, 37);
+  taller.height = 5;
+  EXPECT_THROW((void)ei::latent_symbols(taller, model), ei::FrameError);
+  // An image above the server's size limit is refused whatever its latent.
+  auto big_image = latent_frame("tiny_29x37", 4, 5, 29, 37);
+  big_image.image_height = 8192;
+  big_image.image_width = 8192;
+  big_image.height = big_image.width = 1024;
+  EXPECT_THROW((void)ei::latent_symbols(big_image, model), ei::FrameError);
+}
+
+// Regression: a JPEG is decoded only when its header declares the FRAME's size, so a small file
+// declaring a huge image (a decompression bomb) is never decoded.
+TEST(FrameInput, JpegImage_DeclaredSizeCheckedBeforeDecoding) {
+  cv::Mat bgr(8, 16, CV_8UC3, cv::Scalar(0, 255, 0));
+  std::vector<std::uint8_t> jpeg;
+  ASSERT_TRUE(cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90}));
+  // Rewrite the SOF0 dimensions to 60000 x 60000 (the scan data stays that of 16 x 8).
+  // Walk the marker segments (FF xx, 2-byte big-endian length) to the frame header.
+  bool patched = false;
+  for (std::size_t i = 2; i + 8 < jpeg.size() && jpeg[i] == 0xFF;) {
+    const std::uint8_t marker = jpeg[i + 1];
+    if (marker == 0xC0 || marker == 0xC1 || marker == 0xC2) {
+      jpeg[i + 5] = 0xEA;  // height 0xEA60 = 60000
+      jpeg[i + 6] = 0x60;
+      jpeg[i + 7] = 0xEA;  // width
+      jpeg[i + 8] = 0x60;
+      patched = true;
+      break;
+    }
+    i += 2 + ((std::size_t{jpeg[i + 2]} << 8) | jpeg[i + 3]);
+  }
+  ASSERT_TRUE(patched);
+  ep::Frame f;
+  f.scheme = ep::Scheme::kJpeg;
+  f.channels = 3;
+  f.height = f.image_height = 8;
+  f.width = f.image_width = 16;
+  f.data = jpeg;
+  try {
+    (void)ei::jpeg_image(f);
+    FAIL() << "a JPEG declaring 60000 x 60000 for a 16 x 8 FRAME was decoded";
+  } catch (const ei::FrameError& e) {
+    EXPECT_EQ(e.code(), ep::ErrorCode::kBadField);
+    EXPECT_NE(std::string(e.what()).find("60000x60000"), std::string::npos) << e.what();
+  }
+  // And a FRAME claiming that size itself is over the server's limit.
+  f.height = f.image_height = 8000;
+  f.width = f.image_width = 8000;
+  EXPECT_THROW((void)ei::jpeg_image(f), ei::FrameError);
+}

@@ -1,5 +1,6 @@
 #pragma once
 // Turns a FRAME's payload into the tensors the graphs take (SPEC.md §5.3, FORMAT.md §2).
+#include <cstddef>
 #include <stdexcept>
 #include <string>
 
@@ -21,12 +22,19 @@ class FrameError : public std::runtime_error {
   protocol::ErrorCode code_;
 };
 
+// The largest image a FRAME may describe (4K UHD): every input is bounded before allocation.
+inline constexpr std::size_t kMaxImagePixels = std::size_t{3840} * 2160;
+// Throws FrameError(bad_field) for an image above kMaxImagePixels.
+void check_image_size(const protocol::Frame& frame);
+
 // LATENT: rANS-decodes C·h·w symbols (NHWC raster order) into float32 NCHW [1, C, h, w].
-// Throws FrameError(bad_field) when the shape disagrees with the model or the stream is corrupt.
+// Throws FrameError(bad_field), before allocating, unless C is the model's channel count and
+// h x w is exactly ceil(image_height / f) x ceil(image_width / f); also for a corrupt stream.
 Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model);
 
 // RAW / JPEG: float32 RGB NCHW [1, 3, H, W] in [0, 1]. Throws FrameError(bad_field) for a size
-// mismatch or an undecodable JPEG.
+// mismatch, an undecodable JPEG, or a JPEG whose header declares another size than the FRAME
+// (checked before decoding).
 Tensor raw_image(const protocol::Frame& frame);
 Tensor jpeg_image(const protocol::Frame& frame);
 
