@@ -306,7 +306,7 @@ int run(const Options& o) {
   lc.answer_timeout = std::chrono::milliseconds(o.answer_timeout_ms);
   if (rig.driver) {
     const auto& gc = rig.driver->config();
-    lc.limits.min_opening_mm = gc.min_width_m * 1000.0;
+    lc.limits.min_opening_mm = std::max(lc.limits.min_opening_mm, gc.min_width_m * 1000.0);
     lc.limits.max_opening_mm = gc.max_width_m * 1000.0 - 2.0 * o.clearance_mm;
   }
   lc.grasp.grasp_height_mm = o.grasp_height_mm;
