@@ -1,6 +1,7 @@
 """The shaped-uplink experiment's numbers, from edgegrasp-edge's JSON logs (bench/uplink/run_uplink.sh).
 
-  report.py quota LOG --macs M --gmacs G --period-us P   the weak board's CFS quota (prints µs)
+  report.py quota LOG --macs M --gmacs G --quota-us Q    the weak board's CFS period (prints µs)
+  report.py quota-check FREE CAPPED --macs M --gmacs G --period-us P   encode times, both ways
   report.py report OUT --scenes CORNELL_DIR              results.csv, latency.png, scatter.png,
                                                          checks.txt (the AUTO targets)
 
@@ -40,14 +41,26 @@ def frames(lines: list[dict]) -> list[dict]:
     return [e for e in lines if e.get("event") == "frame"]
 
 
-def cmd_quota(a) -> None:
-    enc = [f["encode_ms"] for f in frames(read_log(pathlib.Path(a.log))) if "seq" in f]
+def median_encode_ms(path: str) -> float:
+    enc = [f["encode_ms"] for f in frames(read_log(pathlib.Path(path))) if "seq" in f]
     if not enc:
-        sys.exit("quota: no answered frames in the calibration log")
-    measured_ms = statistics.median(enc)
+        sys.exit(f"quota: no answered frames in {path}")
+    return statistics.median(enc)
+
+
+def cmd_quota(a) -> None:
+    """The CFS period (µs) that makes `quota_us` per period as slow as the A72 estimate."""
     target_ms = a.macs / (a.gmacs * 1e9) * 1e3
-    quota = int(round(a.period_us * measured_ms / target_ms))
-    print(max(1000, min(quota, a.period_us)))
+    share = median_encode_ms(a.log) / target_ms  # of one core
+    print(max(a.quota_us, int(round(a.quota_us / share))))
+
+
+def cmd_quota_check(a) -> None:
+    target_ms = a.macs / (a.gmacs * 1e9) * 1e3
+    free, capped = median_encode_ms(a.free), median_encode_ms(a.capped)
+    print(f"quota 1000 us per {a.period_us} us period ({100000 / a.period_us:.1f} % of a core): "
+          f"encoder median {free:.2f} ms unconstrained, {capped:.2f} ms under the quota; "
+          f"Cortex-A72 estimate {target_ms:.1f} ms ({a.macs / 1e6:.1f} M MAC at {a.gmacs:g} GMAC/s)")
 
 
 def percentile(values: list[float], p: float) -> float:
@@ -222,12 +235,18 @@ def main() -> None:
     q.add_argument("log")
     q.add_argument("--macs", type=float, required=True)
     q.add_argument("--gmacs", type=float, required=True)
-    q.add_argument("--period-us", type=int, required=True)
+    q.add_argument("--quota-us", type=int, required=True)
+    c = sub.add_parser("quota-check")
+    c.add_argument("free")
+    c.add_argument("capped")
+    c.add_argument("--macs", type=float, required=True)
+    c.add_argument("--gmacs", type=float, required=True)
+    c.add_argument("--period-us", type=int, required=True)
     r = sub.add_parser("report")
     r.add_argument("out")
     r.add_argument("--scenes", required=True)
     a = p.parse_args()
-    {"quota": cmd_quota, "report": cmd_report}[a.cmd](a)
+    {"quota": cmd_quota, "quota-check": cmd_quota_check, "report": cmd_report}[a.cmd](a)
 
 
 if __name__ == "__main__":

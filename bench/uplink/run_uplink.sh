@@ -8,7 +8,7 @@
 # and 10.200.0.2/30 (server); traffic never leaves them. The edge's egress (the uplink) is shaped
 # with tc tbf at each RATES value; the server's side is not shaped (downlink answers are small).
 # The edge runs in a cgroup (v1 cpu controller) whose CFS quota makes this machine's encoder as
-# slow as a Cortex-A72 by MAC count (the weak board, QUOTA below). Per rate x scheme x burst the
+# slow as a Cortex-A72 by MAC count (the weak board, below). Per rate x scheme x burst the
 # edge streams a fixed scene sequence (FRAMES frames, the same for every run) and logs every frame
 # (JSON lines); bench/uplink/report.py turns the logs into results.csv, the latency-vs-bandwidth
 # plot, the accuracy-vs-latency scatter and the AUTO checks, and a last AUTO run changes the rate
@@ -86,7 +86,9 @@ for _ in $(seq 1 600); do [ -s "$OUT/ports" ] && break; sleep 0.1; done
 edge() {  # edge <log> <args...>: the edge in its namespace and cgroup
   local log=$1
   shift
-  ip netns exec eg-edge sh -c 'echo $$ > "$0/tasks" 2>/dev/null || echo $$ > "$0/cgroup.procs"; exec "$@"' \
+  # Join the cgroup before entering the namespace: `ip netns exec` mounts a sysfs of its own, in
+  # which the cgroup tree is not visible; children inherit the membership.
+  sh -c 'echo $$ > "$0/tasks" && exec ip netns exec eg-edge "$@"' \
     "$CG" "$EDGE" --host 10.200.0.2 --port 7700 --server-name localhost --ca "$OUT/pki/ca.crt" \
     --cert "$OUT/pki/devices/robot-1.crt" --key "$OUT/pki/devices/robot-1.key" --device robot-1 \
     --models "$ROOT/models/codec" --camera "file:$SCENES/ppm" --gripper sim \
@@ -100,16 +102,21 @@ shape() {  # shape <Mbit/s>: tbf on the edge's egress; burst = 10 ms of the rate
 }
 
 # --- the weak board: CFS quota from the encoder's own time --------------------------------------
+# A CFS quota caps CPU per period; it slows a short job down like a slower core only when the
+# period is short against the job, so the quota is the kernel's minimum (1000 us) and the period
+# is stretched: period = 1000 us x (A72 encode time / this machine's), measured unconstrained and
+# then checked under the quota (the measured encode time under it goes into quota.txt).
 mkdir -p "$CG"
 echo -1 > "$CG/cpu.cfs_quota_us"
 shape 1000
 edge "$OUT/calibrate.jsonl" --scheme latent --point 1 --frames "$FRAMES" --depth 1 > /dev/null
-QUOTA=$("$PY" "$ROOT/bench/uplink/report.py" quota "$OUT/calibrate.jsonl" --macs 321.9e6 \
-  --gmacs "$A72_GMACS" --period-us 20000)
-echo "$QUOTA" > "$OUT/quota.txt"
-echo "20000" > "$CG/cpu.cfs_period_us"
-echo "$QUOTA" > "$CG/cpu.cfs_quota_us"
-echo "uplink: weak-board quota $QUOTA us per 20000 us period (encoder at the Cortex-A72 estimate)"
+PERIOD=$("$PY" "$ROOT/bench/uplink/report.py" quota "$OUT/calibrate.jsonl" --macs 321.9e6 \
+  --gmacs "$A72_GMACS" --quota-us 1000)
+echo "$PERIOD" > "$CG/cpu.cfs_period_us"
+echo 1000 > "$CG/cpu.cfs_quota_us"
+edge "$OUT/calibrate_quota.jsonl" --scheme latent --point 1 --frames "$FRAMES" --depth 1 > /dev/null
+"$PY" "$ROOT/bench/uplink/report.py" quota-check "$OUT/calibrate.jsonl" "$OUT/calibrate_quota.jsonl" \
+  --macs 321.9e6 --gmacs "$A72_GMACS" --period-us "$PERIOD" | tee "$OUT/quota.txt"
 
 # --- the grid ----------------------------------------------------------------------------------
 mkdir -p "$OUT/runs"

@@ -339,7 +339,11 @@ struct RobotLink::Impl {
       e.frame = it->second;
       e.seq = grasps->frame_seq;
       e.grasps = std::move(*grasps);
-      // Older frames still in the map were dropped by the server (latest frame wins).
+      // Older frames still in the map were dropped by the server (latest frame wins, SPEC
+      // §7.4): they will never be answered, so say so now rather than let the robot wait.
+      for (auto older = s.in_flight.begin(); older != it; ++older) {
+        drop(older->second, s.epoch, "superseded on the server by a newer frame (latest wins)");
+      }
       s.in_flight.erase(s.in_flight.begin(), std::next(it));
       emit(std::move(e));
     } else if (auto* pong = std::get_if<protocol::Pong>(&message)) {

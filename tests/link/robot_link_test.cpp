@@ -39,8 +39,12 @@ class TinyServer {
     std::lock_guard lock(mutex_);
     return seqs_;
   }
-  // Answers the frames held back (kHoldAnswers) on the current connection, if it is still open.
-  void release_held() { release_ = true; }
+  // Answers the frames held back (kHoldAnswers) on the current connection, if it is still open;
+  // with `latest_only`, only the newest, as a server does that dropped the older (latest wins).
+  void release_held(bool latest_only = false) {
+    latest_only_ = latest_only;
+    release_ = true;
+  }
 
   void stop() {
     stopping_ = true;
@@ -106,6 +110,7 @@ class TinyServer {
     };
     while (!stopping_) {
       if (release_.exchange(false)) {
+        if (latest_only_ && !held.empty()) held.erase(held.begin(), held.end() - 1);
         for (auto s : held) answer(s);
         held.clear();
       }
@@ -149,6 +154,7 @@ class TinyServer {
   std::atomic<bool> stopping_{false};
   std::atomic<Mode> mode_{Mode::kAnswer};
   std::atomic<bool> release_{false};
+  std::atomic<bool> latest_only_{false};
   std::atomic<int> connections_{0}, frames_{0};
   std::mutex mutex_;
   std::vector<std::uint32_t> seqs_;
@@ -381,4 +387,33 @@ TEST(RobotLink, Reconnect_AnswerWaitingInTheQueueIsDroppedAsStale) {
     }
   }
   EXPECT_EQ(link->stats().stale_answers, 1u);
+}
+
+// Given three frames in flight, when the server answers only the newest (it dropped the older two:
+// latest frame wins), then the link reports the older two as dropped at once, so the robot does
+// not wait for answers that will never come.
+TEST(RobotLink, Answer_OlderFramesTheServerSkippedAreReportedDropped) {
+  TinyServer server;
+  el::RobotLink link(options(server.port()));
+  ASSERT_TRUE(wait_for(link, el::LinkEvent::Kind::kConnected));
+  server.set_mode(TinyServer::Mode::kHoldAnswers);
+  std::vector<el::FrameId> ids;
+  for (int i = 0; i < 3; ++i) ids.push_back(*link.send(raw_frame()));
+  const auto until_written = std::chrono::steady_clock::now() + 3s;
+  while (server.frames() < 3 && std::chrono::steady_clock::now() < until_written) {
+    std::this_thread::sleep_for(5ms);
+  }
+  server.release_held(/*latest_only=*/true);
+  std::vector<el::FrameId> dropped;
+  std::optional<el::LinkEvent> answer;
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (!answer && std::chrono::steady_clock::now() < until) {
+    auto e = link.next_event(50ms);
+    if (!e) continue;
+    if (e->kind == el::LinkEvent::Kind::kDropped) dropped.push_back(e->frame);
+    if (e->kind == el::LinkEvent::Kind::kGrasps) answer = e;
+  }
+  ASSERT_TRUE(answer);
+  EXPECT_EQ(answer->frame, ids[2]);
+  EXPECT_EQ(dropped, (std::vector<el::FrameId>{ids[0], ids[1]}));
 }
