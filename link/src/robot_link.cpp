@@ -97,7 +97,8 @@ struct Session {
   std::uint64_t epoch = 0;
   bool open = true;
   bool bye_received = false;
-  Clock::time_point last_rx{};
+  Clock::time_point last_rx{};    // the last sign of life: a byte received, or our data ACKed
+  std::uint64_t bytes_acked = 0;  // TCP_INFO's, at the last check
 };
 
 struct RobotLink::Impl {
@@ -293,6 +294,16 @@ struct RobotLink::Impl {
           if (ec) return;
           auto live = w.lock();
           if (!live || !live->open) return;
+          // A congested uplink delays the answers (and the PONGs queued behind our frames),
+          // while the server's kernel keeps ACKing what arrives: with our data still queued,
+          // ACK progress means the peer is alive. With nothing queued, only the server's own
+          // bytes count, so a hung server process is still noticed.
+          if (const auto info = read_tcp_info(live->socket().native_handle()); info) {
+            if (info->bytes_acked > live->bytes_acked && info->send_queue_bytes > 0) {
+              live->last_rx = Clock::now();
+            }
+            live->bytes_acked = info->bytes_acked;
+          }
           if (Clock::now() - live->last_rx >= options.silence_timeout) {
             live->close();  // the reader fails and reports the disconnect
           } else {

@@ -1,8 +1,10 @@
 #include "edgegrasp/link/tcp_info.hpp"
 
 // <linux/tcp.h> (not <netinet/tcp.h>): glibc's struct tcp_info stops before tcpi_delivery_rate.
+#include <linux/sockios.h>
 #include <linux/tcp.h>
 #include <netinet/in.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 
 #include <cstddef>
@@ -27,6 +29,10 @@ std::optional<TcpInfo> read_tcp_info(int fd) {
       offsetof(struct tcp_info, tcpi_bytes_acked) + sizeof raw.tcpi_bytes_acked;
   if (len >= kAckedEnd) info.bytes_acked = raw.tcpi_bytes_acked;
   info.app_limited = (raw.tcpi_delivery_rate_app_limited != 0U);
+  int queued = 0;
+  if (::ioctl(fd, SIOCOUTQ, &queued) == 0 && queued > 0) {
+    info.send_queue_bytes = static_cast<std::uint32_t>(queued);
+  }
   return info;
 }
 

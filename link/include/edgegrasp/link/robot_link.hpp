@@ -36,8 +36,9 @@ struct LinkOptions {
   protocol::Hello hello;                  // sent on every (re)connection
   std::chrono::milliseconds connect_timeout{3000};  // TCP connect + TLS handshake + HELLO_ACK
   std::chrono::milliseconds ping_period{500};
-  // No byte from the server for this long (PONGs included) ends the connection: a server that
-  // vanished without a FIN (power loss, cable) is noticed within this time.
+  // No byte from the server for this long (PONGs included), and no new data of ours ACKed by its
+  // kernel (TCP_INFO), ends the connection: a server that vanished without a FIN (power loss,
+  // cable) is noticed within this time, while a slow uplink that still delivers is not dropped.
   std::chrono::milliseconds silence_timeout{3000};
   BackoffPolicy backoff;
   std::uint64_t jitter_seed = 0;  // 0: from std::random_device

@@ -13,6 +13,7 @@ struct TcpInfo {
   std::uint32_t unacked = 0;            // tcpi_unacked: segments in flight
   std::uint64_t bytes_acked = 0;        // tcpi_bytes_acked
   bool app_limited = false;             // the rate sample was limited by the sender, not the path
+  std::uint32_t send_queue_bytes = 0;   // SIOCOUTQ: written by us, not yet ACKed by the peer
 };
 
 // nullopt when the descriptor is not a TCP socket or the kernel refuses.
