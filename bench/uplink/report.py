@@ -197,28 +197,31 @@ def plot(rows: list[dict], out: pathlib.Path) -> None:
     import matplotlib.pyplot as plt
 
     bursts = sorted({r["burst"] for r in rows})
+    schemes = sorted({r["scheme"] for r in rows})
+    colour = {s: plt.get_cmap("tab10")(i % 10) for i, s in enumerate(schemes)}  # same in every plot
     fig, axes = plt.subplots(1, len(bursts), figsize=(5 * len(bursts), 4), squeeze=False)
     for ax, b in zip(axes[0], bursts):
-        for scheme in sorted({r["scheme"] for r in rows}):
+        for scheme in schemes:
             pts = sorted((r["rate_mbit"], r["p50_ms"]) for r in rows
                          if r["burst"] == b and r["scheme"] == scheme and r["incomplete_bursts"] == 0)
             if pts:
-                ax.plot(*zip(*pts), marker="o", label=scheme, lw=2.5 if scheme == "auto" else 1.2)
+                ax.plot(*zip(*pts), marker="o", label=scheme, color=colour[scheme],
+                        lw=2.5 if scheme == "auto" else 1.2)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel("uplink (Mbit/s)")
         ax.set_ylabel(f"p50 latency of a burst of {b} (ms)")
         ax.set_title(f"burst {b}")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].legend(fontsize=8)
+        ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "latency.png", dpi=110)
     fig, ax = plt.subplots(figsize=(6, 4.5))
-    for scheme in sorted({r["scheme"] for r in rows}):
+    for scheme in schemes:
         pts = [(r["p50_ms"], r["top1"]) for r in rows if r["scheme"] == scheme and r["burst"] == 1
                and r["incomplete_bursts"] == 0]
         if pts:
-            ax.scatter(*zip(*pts), label=scheme, s=18)
+            ax.scatter(*zip(*pts), label=scheme, s=18, color=colour[scheme])
     ax.set_xscale("log")
     ax.set_xlabel("p50 latency, burst 1 (ms)")
     ax.set_ylabel("image-wise top-1 of the best grasp")
