@@ -64,10 +64,9 @@ int run(const Options& o) {
   scene::SceneConfig config;
   config.width = o.width;
   config.height = o.height;
-  const auto dash = o.objects.find('-');
-  config.min_objects = std::stoi(o.objects.substr(0, dash));
-  config.max_objects =
-      dash == std::string::npos ? config.min_objects : std::stoi(o.objects.substr(dash + 1));
+  if (!scene::parse_object_range(o.objects, config)) {
+    throw std::runtime_error("--objects wants A-B (e.g. 1-5), got '" + o.objects + "'");
+  }
 
   int frames = 0, answered = 0, executed = 0, executed_correct = 0, best_correct = 0, lost = 0;
   std::map<std::string, int> by_option;

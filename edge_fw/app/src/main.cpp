@@ -118,10 +118,9 @@ std::unique_ptr<hal::Camera> open_camera(const Options& o, const hal::Clock& clo
     hal::sim::scene::SceneConfig sc;
     sc.width = o.width;
     sc.height = o.height;
-    const auto dash = o.objects.find('-');
-    sc.min_objects = std::stoi(o.objects.substr(0, dash));
-    sc.max_objects =
-        dash == std::string::npos ? sc.min_objects : std::stoi(o.objects.substr(dash + 1));
+    if (!hal::sim::scene::parse_object_range(o.objects, sc)) {
+      throw std::runtime_error("--objects wants A-B (e.g. 1-5), got '" + o.objects + "'");
+    }
     return std::make_unique<hal::sim::SceneCamera>(sc, o.seed, clock);
 #else
     throw std::runtime_error("this build has no synthetic camera (hal/sim/scene)");

@@ -152,3 +152,18 @@ TEST(SceneGenerator, InvalidConfig_IsRejectedWithAClearError) {
   c.max_opening_px = 4.0;
   EXPECT_THROW(s::generate_scene(c, 1), std::invalid_argument);
 }
+
+TEST(SceneConfig, ParseObjectRange_RangesAndSingleCountsOnly) {
+  s::SceneConfig c;
+  ASSERT_TRUE(s::parse_object_range("3-10", c));
+  EXPECT_EQ(c.min_objects, 3);
+  EXPECT_EQ(c.max_objects, 10);
+  ASSERT_TRUE(s::parse_object_range("4", c));
+  EXPECT_EQ(c.min_objects, 4);
+  EXPECT_EQ(c.max_objects, 4);
+  for (const char* bad : {"", "-", "3-", "-3", "a-b", "3-4x", "3 - 4", "1-2-3"}) {
+    s::SceneConfig untouched;
+    EXPECT_FALSE(s::parse_object_range(bad, untouched)) << bad;
+    EXPECT_EQ(untouched.min_objects, s::SceneConfig{}.min_objects) << bad;
+  }
+}

@@ -1,6 +1,7 @@
 #include "edgegrasp/hal/sim/scene/scene.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -246,6 +247,22 @@ Scene generate_scene(const SceneConfig& config, std::uint64_t seed) {
                        rng.uniform(0.25, 0.5)};
   render(config, light, scene.objects, rng, scene);
   return scene;
+}
+
+bool parse_object_range(std::string_view text, SceneConfig& config) {
+  const auto dash = text.find('-');
+  const std::string_view a = text.substr(0, dash);
+  const std::string_view b = dash == std::string_view::npos ? a : text.substr(dash + 1);
+  int lo = 0, hi = 0;
+  const auto ra = std::from_chars(a.data(), a.data() + a.size(), lo);
+  const auto rb = std::from_chars(b.data(), b.data() + b.size(), hi);
+  if (a.empty() || b.empty() || ra.ec != std::errc{} || rb.ec != std::errc{} ||
+      ra.ptr != a.data() + a.size() || rb.ptr != b.data() + b.size()) {
+    return false;
+  }
+  config.min_objects = lo;
+  config.max_objects = hi;
+  return true;
 }
 
 }  // namespace edgegrasp::hal::sim::scene

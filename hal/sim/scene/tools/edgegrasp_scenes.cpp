@@ -3,7 +3,6 @@
 // Image i is generated from derive_seed(S, i), so a run can be split or extended (--first-index)
 // and reproduces the same files.
 #include <CLI/CLI.hpp>
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
@@ -19,16 +18,6 @@
 namespace scene = edgegrasp::hal::sim::scene;
 
 namespace {
-
-bool parse_range(const std::string& text, int& lo, int& hi) {
-  const auto dash = text.find('-');
-  const std::string a = text.substr(0, dash);
-  const std::string b = dash == std::string::npos ? a : text.substr(dash + 1);
-  const auto ra = std::from_chars(a.data(), a.data() + a.size(), lo);
-  const auto rb = std::from_chars(b.data(), b.data() + b.size(), hi);
-  return ra.ec == std::errc{} && rb.ec == std::errc{} && ra.ptr == a.data() + a.size() &&
-         rb.ptr == b.data() + b.size();
-}
 
 std::vector<scene::RgbImage> load_textures(const std::filesystem::path& dir) {
   std::vector<scene::RgbImage> out;
@@ -70,7 +59,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    if (!parse_range(objects, config.min_objects, config.max_objects)) {
+    if (!scene::parse_object_range(objects, config)) {
       throw std::invalid_argument("--objects wants A-B (e.g. 1-5), got '" + objects + "'");
     }
     std::vector<scene::RgbImage> textures;

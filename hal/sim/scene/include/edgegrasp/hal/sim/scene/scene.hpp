@@ -48,4 +48,8 @@ struct Scene {
 // Throws std::invalid_argument for a config that cannot produce a scene (sizes, object counts).
 Scene generate_scene(const SceneConfig& config, std::uint64_t seed);
 
+// "A-B" (or "N") objects per scene, the tools' --objects, into config.min/max_objects. False,
+// config untouched, unless both are whole numbers and nothing else is in the text.
+bool parse_object_range(std::string_view text, SceneConfig& config);
+
 }  // namespace edgegrasp::hal::sim::scene
