@@ -44,23 +44,10 @@ Selection select_grasp(std::span<const protocol::Grasp> grasps, std::chrono::nan
     s.refusal = Refusal::kStale;
     return s;
   }
-  // Refusals rank by how far a candidate got; the furthest one explains the frame.
+  // Refusals rank by how far a candidate got (the enum's order: not finite < low score < out of
+  // range); the furthest one explains the frame.
   Refusal furthest = Refusal::kNotFinite;
-  auto note = [&furthest](Refusal r) {
-    constexpr auto rank = [](Refusal x) {
-      switch (x) {
-        case Refusal::kNotFinite:
-          return 0;
-        case Refusal::kLowScore:
-          return 1;
-        case Refusal::kOutOfRange:
-          return 2;
-        default:
-          return -1;
-      }
-    };
-    if (rank(r) > rank(furthest)) furthest = r;
-  };
+  auto note = [&furthest](Refusal r) { furthest = std::max(furthest, r); };
   // The server sends best first, but the gate does not rely on it: the highest score wins.
   std::optional<std::size_t> best;
   double best_score = -1.0, best_opening = 0.0;

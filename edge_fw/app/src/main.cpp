@@ -278,14 +278,8 @@ int run(const Options& o) {
   lo.server_name = o.server_name;
   if (!o.insecure) lo.tls = elink::TlsFiles{o.ca, o.cert, o.key};
   lo.hello.device_id = o.device;
-  for (const auto& s : specs) {
-    if (s.scheme == offload::Scheme::kLatent)
-      lo.hello.schemes |= proto::scheme_bit(proto::Scheme::kLatent);
-    if (s.scheme == offload::Scheme::kJpeg)
-      lo.hello.schemes |= proto::scheme_bit(proto::Scheme::kJpeg);
-    if (s.scheme == offload::Scheme::kRaw)
-      lo.hello.schemes |= proto::scheme_bit(proto::Scheme::kRaw);
-  }
+  // HELLO offers exactly the schemes the configured encoders put on the wire.
+  for (const auto& e : encoders) lo.hello.schemes |= proto::scheme_bit(e->scheme());
   if ((lo.hello.schemes & proto::scheme_bit(proto::Scheme::kLatent)) != 0U) {
     lo.hello.model_id = edgegrasp::edge_fw::codec::wire_model_id(model);
     lo.hello.latent_channels = static_cast<std::uint16_t>(model.latent_channels());

@@ -21,6 +21,8 @@ struct SelectorLimits {
   std::chrono::milliseconds max_age{500};  // capture -> decision
 };
 
+// The per-candidate reasons are declared in the order a candidate passes the checks (the
+// selector reports the furthest one).
 enum class Refusal : std::uint8_t {
   kNone,
   kNoGrasps,    // the server found none
