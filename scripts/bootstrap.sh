@@ -24,6 +24,8 @@ PACKAGES=(
   mypaint-data-extras
   # hardware-in-loop VM (vcan) and metrics checks
   qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
+  # scale-out: the balancer of the failover test (deploy/haproxy)
+  haproxy
 )
 
 # `make models` (scripts/bootstrap.sh --models) also renders scenes with Blender (~300 MB).

@@ -1,4 +1,5 @@
 # The decode-and-detect server (host only). One library per sub-folder, linked by the app:
+#   support  the listeners' accept loop (back-off on EMFILE, never stops) and log throttling
 #   metrics  Prometheus text + /healthz /readyz over Boost.Beast
 #   net      TLS 1.3 mutual-auth acceptor, sessions, latest-frame-wins slots
 #   batch    dynamic batcher
@@ -39,7 +40,7 @@ endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/detect/CMakeLists.txt")
   add_subdirectory(detect)
 endif()
-foreach(sub IN ITEMS metrics net batch infer app)
+foreach(sub IN ITEMS support metrics net batch infer app)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
     add_subdirectory(${sub})
   endif()

@@ -6,11 +6,17 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 
+#include <sys/resource.h>
+
 #include <atomic>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #include "edgegrasp/server/infer/backend.hpp"
@@ -31,11 +37,19 @@ namespace ep = edgegrasp::protocol;
 
 namespace {
 
+const en::SessionLimits kDefaults;  // the limits' defaults live in SessionLimits alone
+
+int ms(std::chrono::milliseconds d) {
+  return static_cast<int>(d.count());
+}
+
 struct Options {
   std::string host = "0.0.0.0";
   std::uint16_t port = 7443;
   std::string metrics_host = "127.0.0.1";
   std::uint16_t metrics_port = 9464;
+  std::string probe_host;  // empty: no probe-only listener
+  std::uint16_t probe_port = 9465;
   std::string ca, cert, key, allowlist;
   bool insecure = false;
   std::string backend = "torch";
@@ -46,17 +60,59 @@ struct Options {
   std::size_t workers = 1;
   std::size_t max_batch = 8;
   int max_delay_ms = 4;
-  std::size_t max_connections = 256;
-  int handshake_timeout_ms = 5000;
-  int idle_timeout_ms = 30000;
-  int drain_timeout_ms = 10000;
-  std::uint32_t max_payload = 4u * 1024u * 1024u;
+  int max_queue_ms = 1000;
+  std::size_t max_connections = kDefaults.max_connections;
+  std::size_t max_pending = kDefaults.max_pending;
+  std::size_t max_pending_per_source = kDefaults.max_pending_per_source;
+  std::size_t max_sessions_per_device = kDefaults.max_sessions_per_device;
+  std::string device_session_policy = "replace-oldest";
+  int handshake_timeout_ms = ms(kDefaults.handshake_timeout);
+  int idle_timeout_ms = ms(kDefaults.idle_timeout);
+  int drain_timeout_ms = ms(kDefaults.drain_timeout);
+  std::uint32_t max_payload = kDefaults.max_payload;
+  std::vector<std::string> warmup_sizes = {"320x240"};
   std::string log_level = "info";
   std::string port_file;  // writes "PORT METRICS_PORT" once listening (tests use port 0)
 };
 
 std::string graph_ext(const std::string& backend) {
   return backend == "opencv" ? ".onnx" : ".pt";
+}
+
+// Every connection the limits admit needs a descriptor, plus the listeners, the model files and
+// the libraries' own. Raises the soft limit toward the hard one when it is short, and says so
+// when even the hard limit is short (systemd: LimitNOFILE=).
+void ensure_descriptors(const en::SessionLimits& limits) {
+  constexpr rlim_t kReserve = 64;
+  const rlim_t needed = en::connection_descriptors(limits) + kReserve;
+  rlimit rl{};
+  if (::getrlimit(RLIMIT_NOFILE, &rl) != 0) return;
+  if (rl.rlim_cur >= needed) return;
+  const rlim_t want = rl.rlim_max == RLIM_INFINITY ? needed : std::min(needed, rl.rlim_max);
+  const rlim_t before = rl.rlim_cur;
+  rl.rlim_cur = want;
+  if (::setrlimit(RLIMIT_NOFILE, &rl) != 0) {
+    spdlog::warn("descriptors: cannot raise the limit from {}: {}", before, std::strerror(errno));
+    rl.rlim_cur = before;
+  } else {
+    spdlog::info("descriptors: soft limit raised from {} to {}", before, want);
+  }
+  if (rl.rlim_cur < needed) {
+    spdlog::warn(
+        "descriptors: limit {} is below the {} that --max-connections {} + --max-pending {} "
+        "need; accepts will fail (and back off) before the limits are reached",
+        rl.rlim_cur, needed, limits.max_connections, limits.max_pending);
+  }
+}
+
+std::pair<int, int> parse_size(const std::string& text) {  // "WxH"
+  int w = 0;
+  int h = 0;
+  char x = 0;
+  std::istringstream in(text);
+  if (!(in >> w >> x >> h) || x != 'x' || w <= 0 || h <= 0 || w > 3840 || h > 2160 || !in.eof())
+    throw std::runtime_error("--warmup-size wants WxH (at most 3840x2160), got " + text);
+  return {w, h};
 }
 
 int run(const Options& o) {
@@ -106,11 +162,21 @@ int run(const Options& o) {
 
   em::ServerMetrics metrics;
   std::atomic<bool> ready{false};
-  ei::Pipeline pipeline({o.max_batch, std::chrono::milliseconds(o.max_delay_ms), o.workers}, codecs,
-                        detector, metrics);
+  edgegrasp::server::batch::BatcherOptions batching;
+  batching.max_batch = o.max_batch;
+  batching.max_delay = std::chrono::milliseconds(o.max_delay_ms);
+  batching.workers = o.workers;
+  batching.max_queue = std::chrono::milliseconds(o.max_queue_ms);
+  ei::Pipeline pipeline(batching, codecs, detector, metrics);
 
   en::ServerConfig cfg;
   cfg.limits.max_connections = o.max_connections;
+  cfg.limits.max_pending = o.max_pending;
+  cfg.limits.max_pending_per_source = o.max_pending_per_source;
+  cfg.limits.max_sessions_per_device = o.max_sessions_per_device;
+  cfg.limits.device_policy = o.device_session_policy == "refuse-new"
+                                 ? en::DevicePolicy::kRefuseNew
+                                 : en::DevicePolicy::kReplaceOldest;
   cfg.limits.handshake_timeout = std::chrono::milliseconds(o.handshake_timeout_ms);
   cfg.limits.idle_timeout = std::chrono::milliseconds(o.idle_timeout_ms);
   cfg.limits.drain_timeout = std::chrono::milliseconds(o.drain_timeout_ms);
@@ -125,34 +191,39 @@ int run(const Options& o) {
     spdlog::warn("no --allowlist: every device with a certificate from the CA may connect");
   }
 
+  std::vector<std::pair<int, int>> warmup_sizes;
+  for (const auto& text : o.warmup_sizes) warmup_sizes.push_back(parse_size(text));
+  ensure_descriptors(cfg.limits);
+  std::atomic<bool> stopping{false};
   asio::io_context io;
   auto work = asio::make_work_guard(io);
   std::optional<asio::ssl::context> tls;
   if (!o.insecure) tls.emplace(en::make_server_tls_context({o.ca, o.cert, o.key}));
   en::Server server(io, cfg, tls ? &*tls : nullptr, pipeline, metrics);
   server.listen({asio::ip::make_address(o.host), o.port});
-  em::HttpServer http(
-      io, {asio::ip::make_address(o.metrics_host), o.metrics_port},
-      {[&metrics] { return em::render_prometheus(metrics); }, [&ready] { return ready.load(); }});
-  server.start();
-  http.start();
-  ready = true;
-  spdlog::info("listening on {}:{} ({}), metrics on {}:{}", o.host, server.port(),
-               o.insecure ? "plaintext" : "TLS 1.3, mutual auth", o.metrics_host, http.port());
-  if (!o.port_file.empty()) {
-    const auto tmp = o.port_file + ".tmp";
-    std::ofstream(tmp) << server.port() << " " << http.port() << "\n";
-    fs::rename(tmp, o.port_file);
+  const auto is_ready = [&ready] { return ready.load(); };
+  em::HttpServer http(io, {asio::ip::make_address(o.metrics_host), o.metrics_port},
+                      {[&metrics] { return em::render_prometheus(metrics); }, is_ready});
+  // Probes only (no /metrics, whose labels name devices): for a kubelet or a balancer that must
+  // reach the pod while /metrics stays on loopback.
+  std::optional<em::HttpServer> probes;
+  if (!o.probe_host.empty()) {
+    probes.emplace(io, asio::ip::tcp::endpoint{asio::ip::make_address(o.probe_host), o.probe_port},
+                   em::HttpServer::Handlers{{}, is_ready});
   }
+  http.start();
+  if (probes) probes->start();
 
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int sig) {
     if (ec) return;
     spdlog::info("signal {}: draining (no new connections, finishing in-flight frames)", sig);
+    stopping = true;
     ready = false;
     server.drain([&] {
       spdlog::info("all sessions drained");
       http.stop();
+      if (probes) probes->stop();
       work.reset();
     });
   });
@@ -161,6 +232,32 @@ int run(const Options& o) {
   for (std::size_t i = 1; i < std::max<std::size_t>(1, o.io_threads); ++i) {
     threads.emplace_back([&io] { io.run(); });
   }
+  // /healthz answers from here on; /readyz and the robots' port wait for the warm-up: the first
+  // inference at a shape pays for allocation and kernel selection (about 1 s on CPU), which a
+  // robot's first frame must not.
+  try {
+    const auto warm = pipeline.warm_up(warmup_sizes);
+    spdlog::info("warm-up: {} image sizes through {} codecs and the detector in {:.0f} ms",
+                 warmup_sizes.size(), codecs.size(), warm.count() * 1e3);
+  } catch (...) {
+    io.stop();
+    for (auto& t : threads) t.join();
+    throw;
+  }
+  if (!stopping) {
+    server.start();
+    ready = true;
+  }
+  spdlog::info("listening on {}:{} ({}), metrics on {}:{}{}", o.host, server.port(),
+               o.insecure ? "plaintext" : "TLS 1.3, mutual auth", o.metrics_host, http.port(),
+               probes ? fmt::format(", probes on {}:{}", o.probe_host, probes->port()) : "");
+  if (!o.port_file.empty()) {
+    const auto tmp = o.port_file + ".tmp";
+    std::ofstream(tmp) << server.port() << " " << http.port() << (probes ? " " : "")
+                       << (probes ? std::to_string(probes->port()) : "") << "\n";
+    fs::rename(tmp, o.port_file);
+  }
+
   io.run();
   for (auto& t : threads) t.join();
   pipeline.stop();
@@ -179,6 +276,9 @@ int main(int argc, char** argv) {
   app.add_option("--metrics-host", o.metrics_host, "address of /metrics, /healthz, /readyz")
       ->capture_default_str();
   app.add_option("--metrics-port", o.metrics_port, "metrics port (0 = any)")->capture_default_str();
+  app.add_option("--probe-host", o.probe_host,
+                 "address of a second listener with /healthz and /readyz only (default: none)");
+  app.add_option("--probe-port", o.probe_port, "probe port (0 = any)")->capture_default_str();
   app.add_option("--ca", o.ca, "deployment CA (PEM) that signs device certificates");
   app.add_option("--cert", o.cert, "server certificate chain (PEM)");
   app.add_option("--key", o.key, "server private key (PEM)");
@@ -197,8 +297,31 @@ int main(int argc, char** argv) {
   app.add_option("--max-batch", o.max_batch, "largest inference batch")->capture_default_str();
   app.add_option("--max-delay-ms", o.max_delay_ms, "longest wait for a fuller batch")
       ->capture_default_str();
-  app.add_option("--max-connections", o.max_connections)->capture_default_str();
-  app.add_option("--handshake-timeout-ms", o.handshake_timeout_ms)->capture_default_str();
+  app.add_option("--max-queue-ms", o.max_queue_ms,
+                 "a frame waiting longer than this is dropped unrun (staleness; 0 = never)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--max-connections", o.max_connections, "established sessions (after HELLO)")
+      ->capture_default_str();
+  app.add_option("--max-pending", o.max_pending,
+                 "connections still in TLS handshake or HELLO; when full the oldest is closed")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-pending-per-source", o.max_pending_per_source,
+                 "pending connections one source address may hold")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--max-sessions-per-device", o.max_sessions_per_device,
+                 "sessions one device id may hold (0 = no limit)")
+      ->capture_default_str();
+  app.add_option("--device-session-policy", o.device_session_policy,
+                 "a device at its limit: replace-oldest session or refuse-new HELLO")
+      ->check(CLI::IsMember({"replace-oldest", "refuse-new"}))
+      ->capture_default_str();
+  app.add_option("--handshake-timeout-ms", o.handshake_timeout_ms,
+                 "accept to HELLO accepted (TLS handshake and HELLO)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--idle-timeout-ms", o.idle_timeout_ms)->capture_default_str();
   app.add_option("--drain-timeout-ms", o.drain_timeout_ms)->capture_default_str();
   app.add_option("--max-payload", o.max_payload, "bytes")
@@ -206,7 +329,11 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error")
       ->capture_default_str();
-  app.add_option("--port-file", o.port_file, "write the bound ports here once listening");
+  app.add_option("--warmup-size", o.warmup_sizes,
+                 "WxH image sizes to run every model at before /readyz says ready; repeatable")
+      ->capture_default_str();
+  app.add_option("--port-file", o.port_file,
+                 "write 'PORT METRICS_PORT [PROBE_PORT]' here once ready");
   CLI11_PARSE(app, argc, argv);
   try {
     return run(o);

@@ -7,4 +7,4 @@ add_library(edgegrasp::server_metrics ALIAS edgegrasp_server_metrics)
 target_include_directories(edgegrasp_server_metrics PUBLIC include)
 target_link_libraries(edgegrasp_server_metrics
   PUBLIC Boost::headers Threads::Threads
-  PRIVATE fmt::fmt edgegrasp::warnings)
+  PRIVATE edgegrasp::server_support fmt::fmt edgegrasp::warnings)

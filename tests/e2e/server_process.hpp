@@ -95,31 +95,16 @@ class ServerProcess {
     log_ = work_dir() / ("server-" + std::to_string(count_) + ".log");
     fs::remove(port_file_);
     const bool torch = EDGEGRASP_HAS_TORCH;
-    std::vector<std::string> args = {EDGEGRASP_SERVER_BIN,
-                                     "--port",
-                                     std::to_string(port),
-                                     "--metrics-port",
-                                     "0",
-                                     "--port-file",
-                                     port_file_.string(),
-                                     "--ca",
-                                     pki + "/ca.crt",
-                                     "--cert",
-                                     pki + "/server.crt",
-                                     "--key",
-                                     pki + "/server.key",
-                                     "--allowlist",
-                                     allowlist(),
-                                     "--backend",
-                                     torch ? "torch" : "opencv",
-                                     "--detector-dir",
-                                     kSrc + "/models/detector",
-                                     "--threads",
-                                     "2",
-                                     "--handshake-timeout-ms",
-                                     "3000",
-                                     "--max-delay-ms",
-                                     "5"};
+    std::vector<std::string> args = {
+        EDGEGRASP_SERVER_BIN, "--port", std::to_string(port), "--metrics-port", "0", "--port-file",
+        port_file_.string(), "--ca", pki + "/ca.crt", "--cert", pki + "/server.crt", "--key",
+        pki + "/server.key", "--allowlist", allowlist(), "--backend", torch ? "torch" : "opencv",
+        "--detector-dir", kSrc + "/models/detector", "--threads", "2", "--handshake-timeout-ms",
+        "3000", "--max-delay-ms", "5",
+        // The ASan server on a loaded 2-core machine takes seconds a
+        // frame: no staleness deadline here (the batcher's and the
+        // pipeline's tests cover it).
+        "--max-queue-ms", "0"};
     for (int point : codec_points) {
       const auto base = kSrc + "/models/codec/";
       const auto n = std::to_string(point);

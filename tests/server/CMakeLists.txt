@@ -2,7 +2,7 @@
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/detect/CMakeLists.txt")
   add_subdirectory(detect)
 endif()
-foreach(sub IN ITEMS metrics net batch infer)
+foreach(sub IN ITEMS support metrics net batch infer)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
     add_subdirectory(${sub})
   endif()

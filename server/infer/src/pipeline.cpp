@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "edgegrasp/protocol/limits.hpp"
+#include "edgegrasp/protocol/payload.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
 
 namespace edgegrasp::server::infer {
@@ -47,6 +48,11 @@ Pipeline::Pipeline(batch::BatcherOptions batching, const std::map<std::uint64_t,
         net::FrameOutcome out;
         out.status = net::FrameOutcome::Status::kDropped;
         job.done(std::move(out));
+      },
+      [](Job&& job) {
+        net::FrameOutcome out;
+        out.status = net::FrameOutcome::Status::kExpired;
+        job.done(std::move(out));
       });
 }
 
@@ -56,6 +62,22 @@ Pipeline::~Pipeline() {
 
 void Pipeline::stop() {
   batcher_->stop();
+}
+
+std::chrono::duration<double> Pipeline::warm_up(std::span<const std::pair<int, int>> sizes) {
+  const auto t0 = Clock::now();
+  for (const auto& [w, h] : sizes) {
+    for (const auto& [id, codec] : codecs_) {
+      if (codec.decoder == nullptr) continue;
+      const std::int64_t f = codec.model.downsample;
+      const Tensor latent({1, codec.model.latent_channels, (h + f - 1) / f, (w + f - 1) / f});
+      (void)codec.decoder->run(Graph::kDecoder, std::span<const Tensor>(&latent, 1));
+    }
+    Tensor image({1, 3, h, w});
+    std::fill(image.data.begin(), image.data.end(), 0.5f);
+    (void)detector_.detect(image);
+  }
+  return Clock::now() - t0;
 }
 
 void Pipeline::submit(net::FrameWork work, std::function<void(net::FrameOutcome)> done) {
@@ -157,7 +179,16 @@ void Pipeline::run_batch(std::vector<Job>& batch) {
       for (std::size_t k = 0; k < members.size(); ++k) {
         auto& g = grasps[k];
         if (g.size() > protocol::kMaxGrasps) g.resize(protocol::kMaxGrasps);
-        items[members[k]].outcome.grasps.grasps = std::move(g);
+        // The detector's output is checked here, at the boundary, against the wire's own rules
+        // (finite, in range): a NaN from a model fails that frame, it never reaches encode().
+        protocol::Grasps answer;
+        answer.grasps = std::move(g);
+        if (const auto check = protocol::validate(protocol::Message{answer}); !check) {
+          spdlog::error("detector output refused: {}", check.detail);
+          items[members[k]].fail(ErrorCode::kInternal, "detector output refused: " + check.detail);
+          continue;
+        }
+        items[members[k]].outcome.grasps.grasps = std::move(answer.grasps);
       }
     } catch (const std::exception& e) {
       spdlog::error("detector failed on a batch of {}: {}", members.size(), e.what());

@@ -1,9 +1,10 @@
 #include "edgegrasp/server/metrics/http_server.hpp"
 
-#include <boost/asio/strand.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <chrono>
+
+#include "edgegrasp/server/support/resilient_acceptor.hpp"
 
 namespace edgegrasp::server::metrics {
 
@@ -12,29 +13,13 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 using tcp = asio::ip::tcp;
 
-struct HttpServer::State : std::enable_shared_from_this<HttpServer::State> {
-  State(asio::io_context& io_, const tcp::endpoint& ep, Handlers h)
-      : io(io_),
-        acceptor(asio::make_strand(io_)),
-        handlers(std::make_shared<const Handlers>(std::move(h))) {
-    acceptor.open(ep.protocol());
-    acceptor.set_option(asio::socket_base::reuse_address(true));
-    acceptor.bind(ep);
-    acceptor.listen();
+struct HttpServer::State {
+  State(asio::io_context& io, const tcp::endpoint& ep, Handlers h)
+      : acceptor(io, "metrics port"), handlers(std::make_shared<const Handlers>(std::move(h))) {
+    acceptor.listen(ep);
   }
-  asio::io_context& io;
-  tcp::acceptor acceptor;
+  support::ResilientAcceptor acceptor;
   std::shared_ptr<const Handlers> handlers;  // shared with exchanges that outlive a stop()
-
-  void accept() {
-    acceptor.async_accept(asio::make_strand(io),
-                          [self = shared_from_this()](beast::error_code ec, tcp::socket socket) {
-                            if (ec) return;  // acceptor closed (stop) or transient: stop quietly
-                            self->serve(std::move(socket));
-                            self->accept();
-                          });
-  }
-  void serve(tcp::socket socket);
 };
 
 namespace {
@@ -62,7 +47,7 @@ class Exchange : public std::enable_shared_from_this<Exchange> {
     const auto target = std::string(request_.target());
     if (request_.method() != http::verb::get && request_.method() != http::verb::head) {
       reply(http::status::method_not_allowed, "text/plain", "GET only\n");
-    } else if (target == "/metrics") {
+    } else if (target == "/metrics" && handlers_->metrics_text) {
       reply(http::status::ok, "text/plain; version=0.0.4; charset=utf-8",
             handlers_->metrics_text());
     } else if (target == "/healthz") {
@@ -97,30 +82,25 @@ class Exchange : public std::enable_shared_from_this<Exchange> {
 
 }  // namespace
 
-void HttpServer::State::serve(tcp::socket socket) {
-  std::make_shared<Exchange>(std::move(socket), handlers)->run();
-}
-
 HttpServer::HttpServer(asio::io_context& io, const tcp::endpoint& endpoint, Handlers handlers)
-    : state_(std::make_shared<State>(io, endpoint, std::move(handlers))) {}
+    : state_(std::make_unique<State>(io, endpoint, std::move(handlers))) {}
 
 HttpServer::~HttpServer() {
   stop();
 }
 
 void HttpServer::start() {
-  asio::post(state_->acceptor.get_executor(), [s = state_] { s->accept(); });
-}
-
-void HttpServer::stop() {
-  asio::post(state_->acceptor.get_executor(), [s = state_] {
-    beast::error_code ignored;
-    s->acceptor.close(ignored);
+  state_->acceptor.start([handlers = state_->handlers](tcp::socket socket) {
+    std::make_shared<Exchange>(std::move(socket), handlers)->run();
   });
 }
 
+void HttpServer::stop() {
+  state_->acceptor.close();
+}
+
 unsigned short HttpServer::port() const {
-  return state_->acceptor.local_endpoint().port();
+  return state_->acceptor.port();
 }
 
 }  // namespace edgegrasp::server::metrics

@@ -27,6 +27,10 @@ void write_device_counter(std::string& out, const char* name, const char* help,
   }
 }
 
+void write_counter(std::string& out, const char* name, const char* help, std::uint64_t value) {
+  out += fmt::format("# HELP {} {}\n# TYPE {} counter\n{} {}\n", name, help, name, name, value);
+}
+
 }  // namespace
 
 std::string escape_label_value(const std::string& value) {
@@ -66,6 +70,9 @@ std::string render_prometheus(const ServerMetrics& m) {
   write_device_counter(out, "edgegrasp_frames_dropped_total",
                        "Frames superseded by a newer frame of the same device before inference.",
                        devices, &DeviceCounters::frames_dropped);
+  write_device_counter(out, "edgegrasp_frames_expired_total",
+                       "Frames that waited longer than the staleness deadline and were not run.",
+                       devices, &DeviceCounters::frames_expired);
   write_device_counter(out, "edgegrasp_frames_failed_total", "Frames whose inference failed.",
                        devices, &DeviceCounters::frames_failed);
   write_device_counter(out, "edgegrasp_frames_answered_total", "GRASPS messages sent.", devices,
@@ -84,6 +91,15 @@ std::string render_prometheus(const ServerMetrics& m) {
       "# TYPE edgegrasp_connections_refused_total counter\n"
       "edgegrasp_connections_refused_total {}\n",
       m.connections_refused.load());
+  write_counter(out, "edgegrasp_connections_evicted_total",
+                "Pending connections closed to admit newer ones (pending budget).",
+                m.connections_evicted.load());
+  write_counter(out, "edgegrasp_connections_replaced_total",
+                "Sessions closed for a newer session of the same device.",
+                m.connections_replaced.load());
+  write_counter(out, "edgegrasp_accept_errors_total",
+                "Failed accepts on the robots' port (e.g. out of descriptors).",
+                m.accept_errors.load());
   out += fmt::format(
       "# HELP edgegrasp_protocol_errors_total Sessions closed for a protocol error.\n"
       "# TYPE edgegrasp_protocol_errors_total counter\nedgegrasp_protocol_errors_total {}\n",

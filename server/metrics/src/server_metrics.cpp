@@ -17,6 +17,10 @@ void ServerMetrics::frame_dropped(const std::string& device) {
   const std::lock_guard lock(mutex_);
   ++devices_[device].frames_dropped;
 }
+void ServerMetrics::frame_expired(const std::string& device) {
+  const std::lock_guard lock(mutex_);
+  ++devices_[device].frames_expired;
+}
 void ServerMetrics::frame_failed(const std::string& device) {
   const std::lock_guard lock(mutex_);
   ++devices_[device].frames_failed;

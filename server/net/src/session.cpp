@@ -29,13 +29,11 @@ std::string truncate(std::string text, std::size_t max) {
 }  // namespace
 
 template <class Stream>
-Session<Stream>::Session(Stream stream, std::shared_ptr<SessionContext> ctx, std::uint64_t id,
-                         bool overloaded)
+Session<Stream>::Session(Stream stream, std::shared_ptr<SessionContext> ctx, std::uint64_t id)
     : stream_(std::move(stream)),
       timer_(stream_.get_executor()),
       ctx_(std::move(ctx)),
       id_(id),
-      overloaded_(overloaded),
       parser_(protocol::Limits{ctx_->config.limits.max_payload}) {
   boost::system::error_code ec;
   const auto ep = socket().remote_endpoint(ec);
@@ -86,9 +84,10 @@ void Session<Stream>::on_handshake(const boost::system::error_code& ec) {
   if (ec) {
     // No client certificate, one from another CA, a TLS 1.2 or plaintext client: all end here.
     ++ctx_->metrics->connections_refused;
-    spdlog::warn("{}: TLS handshake refused: {}", who(), ec.message());
+    warn_unauthenticated("{}: TLS handshake refused: {}", who(), ec.message());
     return close_now();
   }
+  if (ctx_->on_tls_done) ctx_->on_tls_done(id_);
   if constexpr (std::is_same_v<Stream, TlsStream>) {
     certificate_id_ = peer_identity(stream_.native_handle());
     if (!certificate_id_) {
@@ -99,12 +98,6 @@ void Session<Stream>::on_handshake(const boost::system::error_code& ec) {
     }
   }
   phase_ = Phase::kAwaitHello;
-  if (overloaded_) {
-    ++ctx_->metrics->connections_refused;
-    return protocol_error(
-        ErrorCode::kOverloaded,
-        fmt::format("server at its limit of {} connections", ctx_->config.limits.max_connections));
-  }
   do_read();
 }
 
@@ -216,6 +209,17 @@ void Session<Stream>::on_hello(const protocol::Hello& hello) {
                                 hello.latent_channels, hello.downsample));
     }
   }
+  switch (ctx_->establish(id_, hello.device_id)) {
+    case Admission::kAdmitted:
+      break;
+    case Admission::kServerFull:
+      return refuse(ErrorCode::kOverloaded,
+                    fmt::format("server at its limit of {} sessions", cfg.limits.max_connections));
+    case Admission::kDeviceFull:
+      return refuse(ErrorCode::kOverloaded,
+                    fmt::format("device '{}' already has {} sessions (the limit a device)",
+                                hello.device_id, cfg.limits.max_sessions_per_device));
+  }
   phase_ = Phase::kActive;
   send(protocol::HelloAck{ErrorCode::kOk, version, cfg.limits.max_payload,
                           static_cast<std::uint32_t>(cfg.limits.idle_timeout.count()), "welcome"});
@@ -276,6 +280,9 @@ void Session<Stream>::on_outcome(std::uint32_t seq, Clock::time_point received,
     case FrameOutcome::Status::kDropped:
       m.frame_dropped(hello_.device_id);
       break;
+    case FrameOutcome::Status::kExpired:
+      m.frame_expired(hello_.device_id);
+      break;
     case FrameOutcome::Status::kFailed:
       m.frame_failed(hello_.device_id);
       if (phase_ < Phase::kClosing) {
@@ -305,6 +312,19 @@ void Session<Stream>::drain() {
 }
 
 template <class Stream>
+void Session<Stream>::displace(std::string reason) {
+  asio::post(stream_.get_executor(), [self = this->shared_from_this(), r = std::move(reason)] {
+    if (self->phase_ < Phase::kActive) {
+      self->warn_unauthenticated("{}: closed unauthenticated to admit a newer connection",
+                                 self->who());
+      return self->close_now();
+    }
+    spdlog::warn("{}: {}", self->who(), r);
+    self->protocol_error(ErrorCode::kOverloaded, r);
+  });
+}
+
+template <class Stream>
 void Session<Stream>::begin_drain(ErrorCode reason) {
   phase_ = Phase::kDraining;
   drain_reason_ = reason;
@@ -324,7 +344,14 @@ void Session<Stream>::maybe_finish_drain() {
 template <class Stream>
 void Session<Stream>::send(protocol::Message message) {
   std::vector<std::uint8_t> bytes;
-  protocol::encode(protocol::Envelope{++out_seq_, std::move(message)}, bytes);
+  try {
+    protocol::encode(protocol::Envelope{++out_seq_, std::move(message)}, bytes);
+  } catch (const std::exception& e) {
+    // A message this server cannot encode is its own bug, not the robot's: log it and close
+    // this one connection. Nothing may escape an Asio handler (it would end io.run()).
+    spdlog::error("{}: cannot send: {}", who(), e.what());
+    return close_now();
+  }
   outgoing_.push_back(std::move(bytes));
   if (!writing_) do_write();
 }
@@ -343,6 +370,8 @@ void Session<Stream>::on_write(const boost::system::error_code& ec) {
   if (phase_ == Phase::kClosed) return;
   if (ec) return fail(ec, "write");
   outgoing_.pop_front();
+  // Answers still reaching the robot are activity: a slow reader is not idle.
+  if (phase_ == Phase::kActive) arm(Deadline::kIdle, ctx_->config.limits.idle_timeout);
   if (!outgoing_.empty()) return do_write();
   if (close_after_write_) return close_now();
   do_read();  // resumes reading if the queue had paused it
@@ -371,15 +400,17 @@ void Session<Stream>::on_deadline(Deadline which) {
     case Deadline::kHandshake:
       if (phase_ == Phase::kHandshake) {
         ++ctx_->metrics->connections_refused;
-        spdlog::warn("{}: TLS handshake timed out", who());
+        warn_unauthenticated("{}: TLS handshake timed out", who());
         return close_now();
       }
       if (phase_ == Phase::kAwaitHello)
         return protocol_error(ErrorCode::kTimeout, "no HELLO in time");
       return;
     case Deadline::kIdle:
-      if (phase_ == Phase::kActive) return protocol_error(ErrorCode::kTimeout, "idle timeout");
-      return;
+      if (phase_ != Phase::kActive) return;
+      // Frames in flight or an answer being written: the session is busy, not idle.
+      if (in_flight_ > 0 || writing_) return arm(Deadline::kIdle, ctx_->config.limits.idle_timeout);
+      return protocol_error(ErrorCode::kTimeout, "idle timeout");
     case Deadline::kDrain:
       spdlog::warn("{}: drain timed out with {} frames in flight", who(), in_flight_);
       return close_now();
@@ -394,6 +425,16 @@ void Session<Stream>::fail(const boost::system::error_code& ec, const char* what
     spdlog::debug("{}: {}: {}", who(), what, ec.message());
   }
   close_now();
+}
+
+template <class Stream>
+template <class... Args>
+void Session<Stream>::warn_unauthenticated(fmt::format_string<Args...> format, Args&&... args) {
+  const auto held_back = ctx_->unauthenticated_log.admit();
+  if (!held_back) return;
+  const auto line = fmt::format(format, std::forward<Args>(args)...);
+  if (*held_back == 0) return spdlog::warn("{}", line);
+  spdlog::warn("{} ({} similar lines about unauthenticated peers held back)", line, *held_back);
 }
 
 template <class Stream>

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "edgegrasp/protocol/parser.hpp"
 #include "session_context.hpp"
 
@@ -24,13 +26,14 @@ using PlainStream = boost::asio::ip::tcp::socket;
 template <class Stream>
 class Session : public SessionHandle, public std::enable_shared_from_this<Session<Stream>> {
  public:
-  Session(Stream stream, std::shared_ptr<SessionContext> ctx, std::uint64_t id, bool overloaded);
+  Session(Stream stream, std::shared_ptr<SessionContext> ctx, std::uint64_t id);
   ~Session() override;
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
   void start();
   void drain() override;
+  void displace(std::string reason) override;
 
  private:
   enum class Phase { kHandshake, kAwaitHello, kActive, kDraining, kClosing, kClosed };
@@ -53,6 +56,8 @@ class Session : public SessionHandle, public std::enable_shared_from_this<Sessio
   void arm(Deadline which, std::chrono::milliseconds after);
   void on_deadline(Deadline which);
   void fail(const boost::system::error_code& ec, const char* what);
+  template <class... Args>
+  void warn_unauthenticated(fmt::format_string<Args...> format, Args&&... args);
   void close_now();
   [[nodiscard]] std::string who() const;
   boost::asio::ip::tcp::socket& socket();
@@ -61,7 +66,6 @@ class Session : public SessionHandle, public std::enable_shared_from_this<Sessio
   boost::asio::steady_timer timer_;
   std::shared_ptr<SessionContext> ctx_;
   const std::uint64_t id_;
-  const bool overloaded_;
   std::string remote_;
 
   Phase phase_ = Phase::kHandshake;

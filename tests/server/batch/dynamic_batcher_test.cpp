@@ -144,3 +144,60 @@ TEST(DynamicBatcher, Run_ReleasesJobsRightAfterTheirBatch) {
   }
   EXPECT_EQ(owned.use_count(), 1);
 }
+
+// Given a worker busy longer than the staleness deadline, the frames that waited past it come
+// back expired, unrun; a frame submitted after the worker freed up runs.
+TEST(DynamicBatcher, Staleness_JobsWaitingPastMaxQueueExpireUnrun) {
+  Recorder r;
+  r.gated = true;
+  std::mutex m;
+  std::vector<int> expired;
+  eb::BatcherOptions o{8, 0us, 1};
+  o.max_queue = 400ms;
+  eb::DynamicBatcher<int> b(o, r.run(), r.drop(), [&](int&& job) {
+    const std::lock_guard lock(m);
+    expired.push_back(job);
+  });
+  b.submit(1, 10);  // occupies the worker
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  b.submit(2, 20);
+  b.submit(3, 30);
+  std::this_thread::sleep_for(1000ms);  // both wait past the deadline
+  r.gate.set_value();
+  while (true) {
+    {
+      const std::lock_guard lock(m);
+      if (expired.size() == 2) break;
+    }
+    std::this_thread::sleep_for(1ms);
+  }
+  b.submit(4, 40);
+  b.stop();
+  EXPECT_EQ(expired, (std::vector<int>{20, 30}));
+  ASSERT_EQ(r.batches.size(), 2U);
+  EXPECT_EQ(r.batches[0], std::vector<int>{10});
+  EXPECT_EQ(r.batches[1], std::vector<int>{40});
+  EXPECT_TRUE(r.dropped.empty());
+}
+
+// A replacement restarts the staleness clock: latest-wins keeps the queue position of the old
+// frame, not its age.
+TEST(DynamicBatcher, Staleness_ReplacementIsJudgedByItsOwnAge) {
+  Recorder r;
+  r.gated = true;
+  std::atomic<int> expired{0};
+  eb::BatcherOptions o{8, 0us, 1};
+  o.max_queue = 400ms;
+  eb::DynamicBatcher<int> b(o, r.run(), r.drop(), [&](int&&) { ++expired; });
+  b.submit(1, 10);
+  while (r.started.load() == 0) std::this_thread::sleep_for(100us);
+  b.submit(2, 20);
+  std::this_thread::sleep_for(900ms);
+  b.submit(2, 21);  // replaces 20 (dropped); fresh
+  r.gate.set_value();
+  b.stop();
+  EXPECT_EQ(expired.load(), 0);
+  EXPECT_EQ(r.dropped, std::vector<int>{20});
+  ASSERT_EQ(r.batches.size(), 2U);
+  EXPECT_EQ(r.batches[1], std::vector<int>{21});
+}

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <fstream>
 #include <future>
 #include <iterator>
@@ -17,7 +19,7 @@ namespace {
 
 const std::string kGolden = std::string(EDGEGRASP_SOURCE_DIR) + "/models/golden/";
 
-// One grasp per image: cx = W, cy = H, score = batch size; optionally blocks until released.
+// One grasp per image: cx = W, cy = H, height = batch size; optionally blocks until released.
 class RecordingDetector : public ei::GraspDetector {
  public:
   std::vector<std::vector<ep::Grasp>> detect(const ei::Tensor& images) override {
@@ -27,18 +29,21 @@ class RecordingDetector : public ei::GraspDetector {
       ep::Grasp grasp;
       grasp.cx = static_cast<float>(images.shape[3]);
       grasp.cy = static_cast<float>(images.shape[2]);
-      grasp.score = static_cast<float>(images.shape[0]);
+      grasp.height = static_cast<float>(images.shape[0]);  // a valid field to carry it
+      if (nan_once_.exchange(false)) grasp.angle = std::nanf("");
       g.push_back(grasp);
     }
     ++calls_;
     return out;
   }
   void gate() { gated_ = true; }
+  void nan_once() { nan_once_ = true; }  // the next image's grasp has a NaN angle
   void release() { gate_.set_value(); }
   std::atomic<int> calls_{0};
 
  private:
   bool gated_ = false;
+  std::atomic<bool> nan_once_{false};
   std::promise<void> gate_;
   std::shared_future<void> open_ = gate_.get_future().share();
 };
@@ -181,7 +186,50 @@ TEST_F(PipelineTest, Batching_LatestWinsAndBatchesAcrossRobots) {
   EXPECT_EQ(outcomes_.by_seq[2].status, en::FrameOutcome::Status::kDropped);
   for (const std::uint32_t s : {3U, 4U, 5U}) {
     ASSERT_EQ(outcomes_.by_seq[s].status, en::FrameOutcome::Status::kDone) << s;
-    EXPECT_EQ(outcomes_.by_seq[s].grasps.grasps[0].score, 3.0f) << "frame " << s << " not batched";
+    EXPECT_EQ(outcomes_.by_seq[s].grasps.grasps[0].height, 3.0f) << "frame " << s << " not batched";
   }
   EXPECT_EQ(metrics_.batch_size.snapshot().count, 2U);
+}
+
+// Given a detector that returns a NaN, then that frame fails with internal (the answer is
+// checked at the boundary, never handed to the wire encoder) and the next frame is served.
+TEST_F(PipelineTest, DetectorNaN_FrameFailsInternalAndTheNextIsServed) {
+  detector_.nan_once();
+  auto p = make();
+  p->submit(raw(1, 1), outcomes_.sink(1));
+  outcomes_.wait_for(1);
+  EXPECT_EQ(outcomes_.by_seq[1].status, en::FrameOutcome::Status::kFailed);
+  EXPECT_EQ(outcomes_.by_seq[1].error, ep::ErrorCode::kInternal);
+  EXPECT_NE(outcomes_.by_seq[1].detail.find("non-finite"), std::string::npos)
+      << outcomes_.by_seq[1].detail;
+  p->submit(raw(1, 2), outcomes_.sink(2));
+  outcomes_.wait_for(2);
+  EXPECT_EQ(outcomes_.by_seq[2].status, en::FrameOutcome::Status::kDone);
+}
+
+// Given a worker busy past the staleness deadline, a frame that waited longer comes back
+// expired, unrun.
+TEST_F(PipelineTest, Staleness_FrameOlderThanMaxQueueComesBackExpired) {
+  detector_.gate();
+  edgegrasp::server::batch::BatcherOptions o{8, 0ms, 1};
+  o.max_queue = 300ms;
+  auto p = make(o);
+  p->submit(raw(9, 1), outcomes_.sink(1));  // occupies the worker
+  while (metrics_.batch_size.snapshot().count < 1) std::this_thread::sleep_for(1ms);
+  p->submit(raw(1, 2), outcomes_.sink(2));
+  std::this_thread::sleep_for(800ms);
+  detector_.release();
+  outcomes_.wait_for(2);
+  EXPECT_EQ(outcomes_.by_seq[1].status, en::FrameOutcome::Status::kDone);
+  EXPECT_EQ(outcomes_.by_seq[2].status, en::FrameOutcome::Status::kExpired);
+  EXPECT_EQ(detector_.calls_.load(), 1);
+}
+
+// Warm-up runs every decoder and the detector once per size before any frame.
+TEST_F(PipelineTest, WarmUp_RunsTheDetectorOncePerSize) {
+  auto p = make();
+  const std::pair<int, int> sizes[] = {{37, 29}, {64, 48}};
+  const auto took = p->warm_up(sizes);
+  EXPECT_GT(took.count(), 0.0);
+  EXPECT_EQ(detector_.calls_.load(), 2);
 }

@@ -6,6 +6,7 @@
 #include <boost/asio/connect.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/read.hpp>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <future>
@@ -70,6 +71,9 @@ class FakeProcessor : public en::FrameProcessor {
     }
     ep::Grasp g;
     g.cx = static_cast<float>(work.frame.width);
+    // A frame starting with 0xBB gets an answer the protocol cannot encode (a detector's NaN
+    // that slipped past every check before the session).
+    if (!work.frame.data.empty() && work.frame.data[0] == 0xBB) g.cx = std::nanf("");
     g.score = 0.5f;
     out.grasps.grasps.push_back(g);
     out.grasps.detect_us = 7;
@@ -259,6 +263,9 @@ TEST_F(SessionTest, Handshake_NoClientCertificateRefused) {
         (void)c.hello(hello_for("robot-1"));
       },
       el::LinkError);
+  // The client may see the refusal before the server's strand has counted it.
+  for (int i = 0; i < 200 && metrics_.connections_refused.load() == 0; ++i)
+    std::this_thread::sleep_for(10ms);
   EXPECT_GE(metrics_.connections_refused.load(), 1U);
 }
 
@@ -324,13 +331,149 @@ TEST_F(SessionTest, Frame_ProcessingFailureGetsErrorWithProcessorsCode) {
   EXPECT_EQ(metrics_.devices()["robot-1"].frames_failed, 1U);
 }
 
-TEST_F(SessionTest, Limits_ConnectionOverLimitGetsOverloaded) {
+TEST_F(SessionTest, Admission_HelloOverTheSessionLimitRefusedOverloaded) {
   limits_.max_connections = 1;
   start();
   el::Connection first(options("robot-1"));
   ASSERT_EQ(first.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
   el::Connection second(options("intruder"));
-  EXPECT_EQ(expect_error_then_close(second).code, ep::ErrorCode::kOverloaded);
+  const auto ack = second.hello(hello_for("intruder"));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kOverloaded);
+  EXPECT_NE(ack.reason.find("limit of 1 sessions"), std::string::npos) << ack.reason;
+  EXPECT_FALSE(second.receive().has_value());
+  // The established robot is untouched.
+  first.send(raw_frame());
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(first).message));
+}
+
+namespace {
+// Plain TCP connections that never start TLS (the attack of issue #13, defect 2).
+std::vector<asio::ip::tcp::socket> silent_connections(asio::io_context& io, unsigned short port,
+                                                      int n) {
+  std::vector<asio::ip::tcp::socket> out;
+  for (int i = 0; i < n; ++i) {
+    out.emplace_back(io);
+    out.back().connect({asio::ip::make_address("127.0.0.1"), port});
+  }
+  return out;
+}
+bool closed_by_peer(asio::ip::tcp::socket& s) {
+  std::array<char, 1> b{};
+  boost::system::error_code ec;
+  s.non_blocking(true);
+  (void)s.read_some(asio::buffer(b), ec);
+  return ec == asio::error::eof || ec == asio::error::connection_reset;
+}
+}  // namespace
+
+// Given more silent TCP connections than there are session slots, when a robot connects, then
+// it is admitted: unauthenticated peers have their own budget, whose oldest member is closed to
+// make room, and never count against established sessions.
+TEST_F(SessionTest, Admission_SilentConnectionFloodDoesNotLockARobotOut) {
+  limits_.max_connections = 4;
+  limits_.max_pending = 6;
+  limits_.max_pending_per_source = 6;
+  limits_.handshake_timeout = 10s;  // the timeout alone would not save the robot
+  start();
+  asio::io_context io;
+  auto flood = silent_connections(io, server_->port(), 30);
+  el::Connection robot(options("robot-1"));
+  ASSERT_EQ(robot.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  robot.send(raw_frame());
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(robot).message));
+  EXPECT_LE(server_->pending_sessions(), 6U);
+  EXPECT_EQ(server_->established_sessions(), 1U);
+  EXPECT_GE(metrics_.connections_evicted.load(), 24U);
+  // The oldest silent connections were closed at once (their descriptors freed), not held.
+  EXPECT_TRUE(closed_by_peer(flood.front()));
+}
+
+// Given one source over its pending share, then its own oldest pending connection makes room,
+// and an established robot is never displaced by the flood.
+TEST_F(SessionTest, Admission_EstablishedRobotKeepsServingThroughAFlood) {
+  limits_.max_pending = 64;
+  limits_.max_pending_per_source = 3;
+  start();
+  el::Connection robot(options("robot-1"));
+  ASSERT_EQ(robot.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  asio::io_context io;
+  auto flood = silent_connections(io, server_->port(), 40);
+  for (int i = 0; i < 40 && server_->pending_sessions() > 3; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_LE(server_->pending_sessions(), 3U);
+  const auto seq = robot.send(raw_frame());
+  const auto m = expect_message(robot);
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(m.message));
+  EXPECT_EQ(std::get<ep::Grasps>(m.message).frame_seq, seq);
+  EXPECT_EQ(server_->established_sessions(), 1U);
+}
+
+TEST_F(SessionTest, Admission_DeviceOverItsLimitReplacesItsOldestSession) {
+  limits_.max_sessions_per_device = 2;
+  start();
+  el::Connection first(options("robot-1"));
+  ASSERT_EQ(first.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  el::Connection second(options("robot-1"));
+  ASSERT_EQ(second.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  el::Connection third(options("robot-1"));
+  ASSERT_EQ(third.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  const auto e = expect_error_then_close(first);
+  EXPECT_EQ(e.code, ep::ErrorCode::kOverloaded);
+  EXPECT_NE(e.text.find("replaced by a newer session"), std::string::npos) << e.text;
+  for (auto* c : {&second, &third}) {
+    c->send(raw_frame());
+    EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(*c).message));
+  }
+  EXPECT_EQ(metrics_.connections_replaced.load(), 1U);
+}
+
+TEST_F(SessionTest, Admission_DeviceOverItsLimitRefusedUnderRefuseNew) {
+  limits_.max_sessions_per_device = 1;
+  limits_.device_policy = en::DevicePolicy::kRefuseNew;
+  start();
+  el::Connection first(options("robot-1"));
+  ASSERT_EQ(first.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  el::Connection second(options("robot-1"));
+  const auto ack = second.hello(hello_for("robot-1"));
+  EXPECT_EQ(ack.status, ep::ErrorCode::kOverloaded);
+  EXPECT_NE(ack.reason.find("already has 1 sessions"), std::string::npos) << ack.reason;
+  first.send(raw_frame());
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(first).message));
+}
+
+// Given a frame whose answer takes longer than the idle timeout, then the session is not idle:
+// frames in flight and answers being written count as activity (issue #13, defect 5).
+TEST_F(SessionTest, Limits_SlowAnswerIsNotIdle) {
+  limits_.idle_timeout = 400ms;
+  start();
+  el::Connection c(options("robot-1"));
+  ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  processor_.hold();
+  const auto seq = c.send(raw_frame());
+  while (processor_.submitted() < 1) std::this_thread::sleep_for(1ms);
+  std::this_thread::sleep_for(1200ms);  // three idle timeouts with the frame in flight
+  processor_.release();
+  const auto m = expect_message(c);
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(m.message))
+      << ep::to_string(ep::type_of(m.message));
+  EXPECT_EQ(std::get<ep::Grasps>(m.message).frame_seq, seq);
+  // Silence after the answer still times out.
+  EXPECT_EQ(expect_error_then_close(c).code, ep::ErrorCode::kTimeout);
+}
+
+// Given an answer that cannot be encoded, then only that connection closes and the server keeps
+// serving others (before, encode() threw inside an Asio handler and ended the process).
+TEST_F(SessionTest, Frame_UnencodableAnswerClosesOnlyThatSession) {
+  start();
+  el::Connection bad(options("intruder"));
+  ASSERT_EQ(bad.hello(hello_for("intruder")).status, ep::ErrorCode::kOk);
+  el::Connection good(options("robot-1"));
+  ASSERT_EQ(good.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  auto f = raw_frame(1, 1);
+  f.data = {0xBB, 0, 0};
+  bad.send(f);
+  EXPECT_FALSE(bad.receive().has_value());
+  good.send(raw_frame());
+  EXPECT_TRUE(std::holds_alternative<ep::Grasps>(expect_message(good).message));
 }
 
 TEST_F(SessionTest, Limits_IdleSessionTimesOut) {

@@ -7,6 +7,8 @@
 // A job submitted while an older job of the same key still waits replaces it in place (keeping
 // its queue position, so a fast robot does not lose its turn) and the older job goes to
 // `on_dropped`. Jobs already taken by a worker are never dropped.
+// Staleness: a job that has waited longer than `max_queue` when a worker reaches it is not run;
+// it goes to `on_expired` (an overloaded server answers fresh frames, not a growing backlog).
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -26,6 +28,8 @@ struct BatcherOptions {
   std::size_t workers = 1;
   // A key counts as active for this long after its last submission.
   std::chrono::milliseconds active_window{1000};
+  // Longest wait in the queue before a job expires unrun (0: no deadline).
+  std::chrono::milliseconds max_queue{0};
 };
 
 template <class Job>
@@ -35,8 +39,12 @@ class DynamicBatcher {
   using RunBatch = std::function<void(std::vector<Job>& batch)>;
   using Dropped = std::function<void(Job&& job)>;
 
-  DynamicBatcher(BatcherOptions options, RunBatch run, Dropped dropped)
-      : options_(options), run_(std::move(run)), dropped_(std::move(dropped)) {
+  // `expired` (optional, default: `dropped`) receives the jobs that outlived `max_queue`.
+  DynamicBatcher(BatcherOptions options, RunBatch run, Dropped dropped, Dropped expired = {})
+      : options_(options),
+        run_(std::move(run)),
+        dropped_(std::move(dropped)),
+        expired_(expired ? std::move(expired) : dropped_) {
     if (options_.max_batch == 0) options_.max_batch = 1;
     for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
       workers_.emplace_back([this] { work(); });
@@ -61,11 +69,12 @@ class DynamicBatcher {
           if (entry.key == key) {
             superseded.emplace(std::move(entry.job));
             entry.job = std::move(job);
+            entry.submitted = now;  // the queue position stays, the staleness clock restarts
             replaced = true;
             break;
           }
         }
-        if (!replaced) queue_.push_back(Entry{key, std::move(job), now});
+        if (!replaced) queue_.push_back(Entry{key, std::move(job), now, now});
       }
     }
     wake_.notify_one();
@@ -93,7 +102,8 @@ class DynamicBatcher {
   struct Entry {
     std::uint64_t key;
     Job job;
-    Clock::time_point arrived;
+    Clock::time_point arrived;    // first job of this queue position (the batching delay)
+    Clock::time_point submitted;  // the job now held (the staleness deadline)
   };
 
   // Keys seen within the active window (prunes the rest). Caller holds the lock.
@@ -106,6 +116,7 @@ class DynamicBatcher {
 
   void work() {
     std::vector<Job> batch;
+    std::vector<Job> expired;
     for (;;) {
       {
         std::unique_lock lock(mutex_);
@@ -118,13 +129,19 @@ class DynamicBatcher {
           return stopping_ || queue_.empty() || queue_.size() >= target;
         });
         if (queue_.empty()) continue;  // another worker took them
-        const auto n = std::min(options_.max_batch, queue_.size());
+        const auto now = Clock::now();
         batch.clear();
-        for (std::size_t i = 0; i < n; ++i) {
-          batch.push_back(std::move(queue_.front().job));
+        while (!queue_.empty() && batch.size() < options_.max_batch) {
+          auto& front = queue_.front();
+          const bool stale =
+              options_.max_queue.count() > 0 && now - front.submitted > options_.max_queue;
+          (stale ? expired : batch).push_back(std::move(front.job));
           queue_.pop_front();
         }
       }
+      for (auto& job : expired) expired_(std::move(job));
+      expired.clear();
+      if (batch.empty()) continue;
       run_(batch);
       // Release the jobs now, not when the next batch forms: a job may own its session (the
       // completion handler holds it), and a session kept alive never reports itself closed.
@@ -135,6 +152,7 @@ class DynamicBatcher {
   BatcherOptions options_;
   RunBatch run_;
   Dropped dropped_;
+  Dropped expired_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Entry> queue_;

@@ -2,8 +2,11 @@
 // The frame processor the server runs: dynamic batcher -> inputs (entropy decode + decoder for
 // LATENT, imdecode for JPEG, RAW as is) -> grasp detector -> outcomes back to the sessions.
 // Inference runs on the batcher's worker threads, never on the I/O threads.
+#include <chrono>
 #include <map>
 #include <memory>
+#include <span>
+#include <utility>
 
 #include "edgegrasp/server/batch/dynamic_batcher.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
@@ -29,6 +32,10 @@ class Pipeline final : public net::FrameProcessor {
   ~Pipeline() override;
 
   void submit(net::FrameWork work, std::function<void(net::FrameOutcome)> done) override;
+  // Runs every codec's decoder and the detector once per (width, height) image size, on the
+  // calling thread, before any frame: the first inference at a shape allocates and picks kernels.
+  // Returns the time it took; throws what a backend throws (a model that cannot run at start).
+  std::chrono::duration<double> warm_up(std::span<const std::pair<int, int>> sizes);
   void stop();  // runs what is queued, then stops the workers
 
  private:

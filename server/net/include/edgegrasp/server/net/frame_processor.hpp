@@ -25,6 +25,7 @@ struct FrameOutcome {
   enum class Status {
     kDone,     // grasps valid
     kDropped,  // superseded by a newer frame of the same session before it ran (latest wins)
+    kExpired,  // waited longer than the staleness deadline; not run (SPEC.md §8.7)
     kFailed,   // the frame could not be processed; `error` says why
   };
   Status status = Status::kDone;

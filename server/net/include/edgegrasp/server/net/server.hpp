@@ -1,6 +1,7 @@
 #pragma once
 // The robots' port: accepts connections (TLS 1.3 mutual auth, or plaintext with --insecure),
-// runs one session per connection, and drains on request.
+// runs one session per connection under the admission rules of SessionLimits (SPEC.md §8), and
+// drains on request. The listener survives running out of descriptors.
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ssl/context.hpp>
@@ -43,7 +44,9 @@ class Server {
   // Stops accepting; each session finishes its in-flight frames, sends BYE(shutting_down) and
   // closes. `on_drained` runs on an I/O thread once the last session is gone.
   void drain(std::function<void()> on_drained);
-  [[nodiscard]] std::size_t open_sessions() const;
+  [[nodiscard]] std::size_t open_sessions() const;         // every live connection
+  [[nodiscard]] std::size_t pending_sessions() const;      // not yet past HELLO, not displaced
+  [[nodiscard]] std::size_t established_sessions() const;  // past HELLO, not displaced
 
   struct State;
 
