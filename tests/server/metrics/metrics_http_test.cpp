@@ -11,6 +11,9 @@
 #include <string>
 #include <thread>
 
+#include <sys/socket.h>
+
+#include "../descriptor_exhaustion.hpp"
 #include "edgegrasp/server/metrics/http_server.hpp"
 #include "edgegrasp/server/metrics/prometheus_text.hpp"
 
@@ -18,6 +21,7 @@ namespace asio = boost::asio;
 namespace http = boost::beast::http;
 namespace em = edgegrasp::server::metrics;
 using tcp = asio::ip::tcp;
+using namespace std::chrono_literals;
 
 namespace {
 
@@ -31,6 +35,9 @@ Reply get(unsigned short port, const std::string& target) {
   asio::io_context io;
   tcp::socket socket(io);
   socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  // A listener that stopped accepting leaves the connection in its backlog: fail, not hang.
+  const timeval timeout{5, 0};
+  ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
   http::request<http::empty_body> req(http::verb::get, target, 11);
   req.set(http::field::host, "127.0.0.1");
   http::write(socket, req);
@@ -104,4 +111,36 @@ TEST_F(MetricsHttp, Metrics_PassesPromtoolCheck) {
   const int status = ::pclose(pipe);
   EXPECT_EQ(status, 0) << output;
   EXPECT_EQ(output, "") << "promtool lint findings:\n" << output;
+}
+
+// Given the process out of descriptors while a scraper connects, when descriptors are free
+// again, then the listener is still accepting: /healthz answers (before, the first failed
+// accept stopped it for good and a kubelet would have restarted a healthy server).
+TEST_F(MetricsHttp, OutOfDescriptors_ListenerKeepsAccepting) {
+  asio::io_context io;
+  tcp::socket early(io);
+  early.open(tcp::v4());
+  {
+    edgegrasp::test::DescriptorExhaustion exhausted;
+    early.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), server_->port()));
+    std::this_thread::sleep_for(300ms);
+  }
+  EXPECT_EQ(get(server_->port(), "/healthz").status, 200U);
+  EXPECT_EQ(get(server_->port(), "/healthz").status, 200U);
+}
+
+// A probe-only instance (no metrics handler) answers health and readiness, and 404 for
+// /metrics: the device-labelled figures never reach the probe network.
+TEST(MetricsHttpProbes, ProbeOnly_ServesHealthAndReadinessNotMetrics) {
+  asio::io_context io;
+  std::atomic<bool> ready{true};
+  em::HttpServer probes(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0),
+                        em::HttpServer::Handlers{{}, [&ready] { return ready.load(); }});
+  probes.start();
+  std::thread t([&io] { io.run(); });
+  EXPECT_EQ(get(probes.port(), "/healthz").status, 200U);
+  EXPECT_EQ(get(probes.port(), "/readyz").status, 200U);
+  EXPECT_EQ(get(probes.port(), "/metrics").status, 404U);
+  probes.stop();
+  t.join();
 }

@@ -3,16 +3,15 @@
 // accept fails with EMFILE until the filler is released.
 #include "edgegrasp/server/support/resilient_acceptor.hpp"
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/resource.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <thread>
 #include <vector>
+
+#include "../descriptor_exhaustion.hpp"
 
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
@@ -79,28 +78,12 @@ TEST_F(ResilientAcceptorTest, OutOfDescriptors_BacksOffThenRecovers) {
     clients.emplace_back(io);
     clients.back().open(tcp::v4());
   }
-  rlimit original{};
-  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &original), 0);
-  std::vector<int> filler;
-  // Lower the soft limit a little above what is open now, then fill the table to it.
-  int probe = ::open("/dev/null", O_RDONLY);
-  ASSERT_GE(probe, 0);
-  rlimit low = original;
-  low.rlim_cur = static_cast<rlim_t>(probe) + 8;
-  ::close(probe);
-  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
-  for (;;) {
-    const int fd = ::open("/dev/null", O_RDONLY);
-    if (fd < 0) break;
-    filler.push_back(fd);
-    ASSERT_LT(filler.size(), 64U);
-  }
+  edgegrasp::test::DescriptorExhaustion exhausted;
   for (auto& c : clients) c.connect({asio::ip::make_address("127.0.0.1"), acceptor_.port()});
   const bool failed = wait_for([&] { return acceptor_.accept_errors() >= 2; }, 3s);
   std::this_thread::sleep_for(500ms);
   const auto errors = acceptor_.accept_errors();
-  for (const int fd : filler) ::close(fd);
-  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &original), 0);
+  exhausted.release();
   EXPECT_TRUE(failed) << "accept never failed: the descriptor table was not full";
   EXPECT_LE(accepted_.load(), 2);
   // 5 ms doubling to 1 s: about 8 attempts in the first second. A spin would make thousands.
