@@ -30,7 +30,7 @@ endif()
 find_package(Threads REQUIRED)
 
 add_subdirectory(protocol)
-foreach(part IN ITEMS entropy hal link edge_fw)
+foreach(part IN ITEMS entropy hal tls link edge_fw)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -123,7 +123,7 @@ int run(const Options& o) {
   el::ConnectionOptions copt;
   copt.host = o.host;
   copt.port = o.port;
-  copt.tls = el::TlsFiles{o.ca, o.cert, o.key};
+  copt.tls = el::TlsFiles{o.ca, o.cert, o.key, ""};
   copt.timeout = std::chrono::milliseconds(20000);
   el::Connection client(copt);
   ep::Hello hello;

@@ -308,7 +308,7 @@ int main(int argc, char** argv) {
   contexts.reserve(s.devices.size());
   for (const auto& d : s.devices) {
     contexts.push_back(edgegrasp::link::make_client_tls_context(
-        {o.ca, o.cert_dir + "/" + d + ".crt", o.cert_dir + "/" + d + ".key"}));
+        {o.ca, o.cert_dir + "/" + d + ".crt", o.cert_dir + "/" + d + ".key", ""}));
   }
   asio::io_context io;
   s.stop_at = Clock::now() +

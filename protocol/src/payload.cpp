@@ -62,9 +62,9 @@ FieldCheck check(const Frame& m) {
   if (!dims_ok(m.channels) || !dims_ok(m.height) || !dims_ok(m.width)) return bad("frame.shape");
   if (!dims_ok(m.image_height) || !dims_ok(m.image_width)) return bad("frame.image size");
   if (!finite(m.scale) || !(m.scale > 0.0f)) return bad("frame.scale must be finite and > 0");
+  if (m.zero_point != 0) return bad("frame.zero_point must be 0 (every v1 scheme)");
   switch (m.scheme) {
     case Scheme::kLatent:
-      if (m.zero_point != 0) return bad("frame.zero_point must be 0 for LATENT");
       if (m.data.size() % 2 != 0 || m.data.size() < 4) return bad("frame: rANS stream length");
       return {};
     case Scheme::kRaw: {

@@ -51,6 +51,7 @@ struct Options {
   std::string probe_host;  // empty: no probe-only listener
   std::uint16_t probe_port = 9465;
   std::string ca, cert, key, allowlist;
+  std::string tls_keylog;  // empty: no key log
   bool insecure = false;
   std::string backend = "torch";
   std::vector<std::string> codecs;  // EGM=DECODER
@@ -80,29 +81,35 @@ std::string graph_ext(const std::string& backend) {
 }
 
 // Every connection the limits admit needs a descriptor, plus the listeners, the model files and
-// the libraries' own. Raises the soft limit toward the hard one when it is short, and says so
-// when even the hard limit is short (systemd: LimitNOFILE=).
-void ensure_descriptors(const en::SessionLimits& limits) {
+// the libraries' own (the reserve). Raises the soft limit toward the hard one when it is short;
+// when even the hard limit is short, shrinks the budgets to fit and says so (systemd:
+// LimitNOFILE=), so the budgets refuse connections before the kernel's EMFILE does.
+en::SessionLimits fit_descriptors(const en::SessionLimits& limits) {
   constexpr rlim_t kReserve = 64;
   const rlim_t needed = en::connection_descriptors(limits) + kReserve;
   rlimit rl{};
-  if (::getrlimit(RLIMIT_NOFILE, &rl) != 0) return;
-  if (rl.rlim_cur >= needed) return;
-  const rlim_t want = rl.rlim_max == RLIM_INFINITY ? needed : std::min(needed, rl.rlim_max);
-  const rlim_t before = rl.rlim_cur;
-  rl.rlim_cur = want;
-  if (::setrlimit(RLIMIT_NOFILE, &rl) != 0) {
-    spdlog::warn("descriptors: cannot raise the limit from {}: {}", before, std::strerror(errno));
-    rl.rlim_cur = before;
-  } else {
-    spdlog::info("descriptors: soft limit raised from {} to {}", before, want);
-  }
+  if (::getrlimit(RLIMIT_NOFILE, &rl) != 0) return limits;
   if (rl.rlim_cur < needed) {
-    spdlog::warn(
-        "descriptors: limit {} is below the {} that --max-connections {} + --max-pending {} "
-        "need; accepts will fail (and back off) before the limits are reached",
-        rl.rlim_cur, needed, limits.max_connections, limits.max_pending);
+    const rlim_t want = rl.rlim_max == RLIM_INFINITY ? needed : std::min(needed, rl.rlim_max);
+    const rlim_t before = rl.rlim_cur;
+    rl.rlim_cur = want;
+    if (::setrlimit(RLIMIT_NOFILE, &rl) != 0) {
+      spdlog::warn("descriptors: cannot raise the limit from {}: {}", before, std::strerror(errno));
+      rl.rlim_cur = before;
+    } else {
+      spdlog::info("descriptors: soft limit raised from {} to {}", before, want);
+    }
   }
+  if (rl.rlim_cur >= needed) return limits;
+  const auto available =
+      rl.rlim_cur > kReserve ? static_cast<std::size_t>(rl.rlim_cur - kReserve) : std::size_t{2};
+  const auto fitted = en::fit_to_descriptors(limits, available);
+  spdlog::warn(
+      "descriptors: limit {} is below the {} that --max-connections {} + --max-pending {} need; "
+      "serving with --max-connections {} --max-pending {} --max-pending-per-source {}",
+      rl.rlim_cur, needed, limits.max_connections, limits.max_pending, fitted.max_connections,
+      fitted.max_pending, fitted.max_pending_per_source);
+  return fitted;
 }
 
 std::pair<int, int> parse_size(const std::string& text) {  // "WxH"
@@ -193,12 +200,18 @@ int run(const Options& o) {
 
   std::vector<std::pair<int, int>> warmup_sizes;
   for (const auto& text : o.warmup_sizes) warmup_sizes.push_back(parse_size(text));
-  ensure_descriptors(cfg.limits);
+  cfg.limits = fit_descriptors(cfg.limits);
   std::atomic<bool> stopping{false};
   asio::io_context io;
   auto work = asio::make_work_guard(io);
   std::optional<asio::ssl::context> tls;
-  if (!o.insecure) tls.emplace(en::make_server_tls_context({o.ca, o.cert, o.key}));
+  if (!o.insecure) tls.emplace(en::make_server_tls_context({o.ca, o.cert, o.key, o.tls_keylog}));
+  if (!o.tls_keylog.empty()) {
+    spdlog::warn(
+        "--tls-keylog {}: every robot's TLS session secrets are written to this file; whoever "
+        "has it decrypts the traffic. Debugging only.",
+        o.tls_keylog);
+  }
   en::Server server(io, cfg, tls ? &*tls : nullptr, pipeline, metrics);
   server.listen({asio::ip::make_address(o.host), o.port});
   const auto is_ready = [&ready] { return ready.load(); };
@@ -282,6 +295,9 @@ int main(int argc, char** argv) {
   app.add_option("--ca", o.ca, "deployment CA (PEM) that signs device certificates");
   app.add_option("--cert", o.cert, "server certificate chain (PEM)");
   app.add_option("--key", o.key, "server private key (PEM)");
+  app.add_option("--tls-keylog", o.tls_keylog,
+                 "append TLS session secrets here (SSLKEYLOGFILE format, for Wireshark); "
+                 "debugging only");
   app.add_option("--allowlist", o.allowlist, "device ids allowed to connect, one per line");
   app.add_flag("--insecure", o.insecure, "plaintext, no authentication (tests only)");
   app.add_option("--backend", o.backend, "torch (TorchScript) or opencv (ONNX)")

@@ -8,6 +8,6 @@ add_library(edgegrasp_server_net
 add_library(edgegrasp::server_net ALIAS edgegrasp_server_net)
 target_include_directories(edgegrasp_server_net PUBLIC include)
 target_link_libraries(edgegrasp_server_net
-  PUBLIC edgegrasp::protocol edgegrasp::server_metrics edgegrasp::server_support Boost::headers OpenSSL::SSL OpenSSL::Crypto
+  PUBLIC edgegrasp::protocol edgegrasp::tls edgegrasp::server_metrics edgegrasp::server_support Boost::headers OpenSSL::SSL OpenSSL::Crypto
          Threads::Threads
   PRIVATE fmt::fmt spdlog::spdlog edgegrasp::warnings)

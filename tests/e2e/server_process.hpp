@@ -152,7 +152,7 @@ class ServerProcess {
     o.port = port_;
     o.timeout = 60s;  // first inference under ASan warms LibTorch up
     o.tls = el::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
-                         pki + "/devices/" + device + ".key"};
+                         pki + "/devices/" + device + ".key", ""};
     return o;
   }
   std::string s_client(const std::string& flags) const {

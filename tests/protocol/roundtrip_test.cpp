@@ -87,6 +87,9 @@ TEST(ProtocolValidate, InvalidMessages_AreRefusedByTheEncoder) {
   raw.data.assign(11, 0);  // needs 12
   bad.emplace_back(raw);
   raw.data.assign(12, 0);
+  raw.zero_point = 1;  // SPEC §5.3: 0 for every v1 scheme, not only LATENT
+  bad.emplace_back(raw);
+  raw.zero_point = 0;
   raw.scale = std::numeric_limits<float>::quiet_NaN();
   bad.emplace_back(raw);
   ep::Frame jpeg = raw;

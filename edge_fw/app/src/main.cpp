@@ -59,6 +59,7 @@ struct Options {
   std::string host = "127.0.0.1";
   std::uint16_t port = 7700;
   std::string ca, cert, key, server_name = "localhost", device = "robot-1";
+  std::string tls_keylog;  // empty: no key log
   bool insecure = false;
   std::string models = "models/codec";
   int point = 1;
@@ -276,7 +277,13 @@ int run(const Options& o) {
   lo.host = o.host;
   lo.port = o.port;
   lo.server_name = o.server_name;
-  if (!o.insecure) lo.tls = elink::TlsFiles{o.ca, o.cert, o.key};
+  if (!o.insecure) lo.tls = elink::TlsFiles{o.ca, o.cert, o.key, o.tls_keylog};
+  if (!o.tls_keylog.empty()) {
+    std::fprintf(stderr,
+                 "edgegrasp-edge: WARNING: --tls-keylog %s: this robot's TLS session secrets are "
+                 "written to that file; whoever has it decrypts the traffic. Debugging only.\n",
+                 o.tls_keylog.c_str());
+  }
   lo.hello.device_id = o.device;
   // HELLO offers exactly the schemes the configured encoders put on the wire.
   for (const auto& e : encoders) lo.hello.schemes |= proto::scheme_bit(e->scheme());
@@ -365,6 +372,9 @@ int main(int argc, char** argv) {
   cli.add_option("--ca", o.ca, "deployment CA (PEM)");
   cli.add_option("--cert", o.cert, "this device's certificate");
   cli.add_option("--key", o.key, "this device's key");
+  cli.add_option("--tls-keylog", o.tls_keylog,
+                 "append TLS session secrets here (SSLKEYLOGFILE format, for Wireshark); "
+                 "debugging only");
   cli.add_option("--server-name", o.server_name, "name the server certificate must carry")
       ->capture_default_str();
   cli.add_option("--device", o.device, "device id (must match the certificate)")

@@ -8,7 +8,9 @@
 #include <boost/asio/read.hpp>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
+#include <fstream>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -118,8 +120,8 @@ class SessionTest : public ::testing::Test {
     cfg.allowlist = en::Allowlist({"robot-1", "intruder"});
     cfg.models.add(kModel, {8, 16});
     if (tls)
-      tls_.emplace(
-          en::make_server_tls_context({pki + "/ca.crt", pki + "/server.crt", pki + "/server.key"}));
+      tls_.emplace(en::make_server_tls_context(
+          {pki + "/ca.crt", pki + "/server.crt", pki + "/server.key", server_keylog_}));
     server_ = std::make_unique<en::Server>(io_, cfg, tls ? &*tls_ : nullptr, processor_, metrics_);
     server_->listen({asio::ip::make_address("127.0.0.1"), 0});
     server_->start();
@@ -143,7 +145,7 @@ class SessionTest : public ::testing::Test {
     o.timeout = 3s;
     if (tls)
       o.tls = el::TlsFiles{pki + "/ca.crt", pki + "/devices/" + device + ".crt",
-                           pki + "/devices/" + device + ".key"};
+                           pki + "/devices/" + device + ".key", ""};
     return o;
   }
   static ep::Envelope expect_message(el::Connection& c) {
@@ -166,6 +168,7 @@ class SessionTest : public ::testing::Test {
   asio::executor_work_guard<asio::io_context::executor_type> work_ = asio::make_work_guard(io_);
   std::vector<std::thread> threads_;
   en::SessionLimits limits_;
+  std::string server_keylog_;  // empty: none
   std::optional<asio::ssl::context> tls_;
   FakeProcessor processor_;
   edgegrasp::server::metrics::ServerMetrics metrics_;
@@ -560,4 +563,40 @@ TEST_F(SessionTest, Tls_PlaintextClientRefusedByTlsServer) {
   start();
   el::Connection c(options("robot-1", /*tls=*/false));
   EXPECT_THROW((void)c.hello(hello_for("robot-1")), el::LinkError);
+}
+
+namespace {
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
+// Given --tls-keylog on both ends, a session's secrets land in both files in the NSS key log
+// format Wireshark reads, under the same client random; without it nothing is written.
+TEST_F(SessionTest, Tls_KeylogWritesTheSessionSecretsOnlyWhenAsked) {
+  const std::string dir = ::testing::TempDir();
+  server_keylog_ = dir + "edgegrasp_server_keylog.txt";
+  const std::string robot_keylog = dir + "edgegrasp_robot_keylog.txt";
+  std::remove(server_keylog_.c_str());
+  std::remove(robot_keylog.c_str());
+  start();
+  auto o = options("robot-1");
+  o.tls->keylog_file = robot_keylog;
+  {
+    el::Connection c(o);
+    ASSERT_EQ(c.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  }
+  el::Connection plain(options("robot-1"));  // no key log on this one
+  ASSERT_EQ(plain.hello(hello_for("robot-1")).status, ep::ErrorCode::kOk);
+  const auto robot = read_text(robot_keylog);
+  const auto server = read_text(server_keylog_);
+  const auto first = robot.find("CLIENT_TRAFFIC_SECRET_0 ");
+  ASSERT_NE(first, std::string::npos) << robot;
+  const auto line = robot.substr(first, robot.find('\n', first) - first);
+  EXPECT_NE(server.find(line), std::string::npos) << "server log lacks the robot's line " << line;
+  // The robot wrote its one session only; the server both.
+  EXPECT_EQ(robot.find("CLIENT_TRAFFIC_SECRET_0 ", first + 1), std::string::npos);
+  EXPECT_NE(server.find("CLIENT_TRAFFIC_SECRET_0 ", server.find(line) + line.size()),
+            std::string::npos);
 }

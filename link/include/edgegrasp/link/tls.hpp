@@ -11,11 +11,14 @@ struct TlsFiles {
   std::string ca_file;    // the deployment CA (PEM) that signed the server's certificate
   std::string cert_file;  // this device's certificate chain (PEM); its CN/SAN is the device id
   std::string key_file;   // this device's private key (PEM)
+  // Empty: none. Else every session's secrets are appended here for Wireshark (debugging only:
+  // whoever has the file reads the traffic; edgegrasp/tls/keylog.hpp).
+  std::string keylog_file;
 };
 
 // TLS 1.3 only (min = max = 1.3, so a 1.2 server fails the handshake instead of negotiating
-// down), verify_peer, no compression. Throws std::runtime_error naming the file that cannot be
-// loaded, or the key that does not match the certificate.
+// down; edgegrasp::tls::make_context), verify_peer, no compression. Throws std::runtime_error
+// naming the file that cannot be loaded, or the key that does not match the certificate.
 [[nodiscard]] boost::asio::ssl::context make_client_tls_context(const TlsFiles& files);
 
 // The server's certificate must name `server_name` (DNS or IP SAN); set on each new stream.

@@ -50,4 +50,18 @@ struct SessionLimits {
   return l.max_connections + l.max_pending;
 }
 
+// The limits shrunk to fit `available` descriptors for connections (the process limit less a
+// reserve for listeners, model files and libraries), so the budgets, not EMFILE, are what
+// refuses: the pending budget shrinks first (to 1 at least), then the established one (to 1).
+// Returns `l` unchanged when it fits.
+[[nodiscard]] constexpr SessionLimits fit_to_descriptors(SessionLimits l, std::size_t available) {
+  if (connection_descriptors(l) <= available) return l;
+  const std::size_t room = available < 2 ? 2 : available;
+  l.max_connections = l.max_connections < room - 1 ? l.max_connections : room - 1;
+  l.max_pending =
+      room - l.max_connections < l.max_pending ? room - l.max_connections : l.max_pending;
+  if (l.max_pending_per_source > l.max_pending) l.max_pending_per_source = l.max_pending;
+  return l;
+}
+
 }  // namespace edgegrasp::server::net

@@ -11,6 +11,9 @@ struct TlsFiles {
   std::string ca_file;    // the deployment CA (PEM) that signs device certificates
   std::string cert_file;  // own certificate chain (PEM)
   std::string key_file;   // own private key (PEM)
+  // Empty: none. Else every session's secrets are appended here for Wireshark (debugging only:
+  // whoever has the file reads every robot's traffic; edgegrasp/tls/keylog.hpp).
+  std::string keylog_file;
 };
 
 // TLS 1.3 only (min = max = 1.3), verify_peer + fail_if_no_peer_cert. Throws
