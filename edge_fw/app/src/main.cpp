@@ -3,7 +3,7 @@
 // log, one pose message per executed grasp for the arm controller.
 //
 //   edgegrasp-edge --config /etc/edgegrasp/edge.ini
-//   edgegrasp-edge --port 7700 --ca ca.crt --cert robot-1.crt --key robot-1.key
+//   edgegrasp-edge --port 7443 --ca ca.crt --cert robot-1.crt --key robot-1.key
 //       --device robot-1 --models models/codec --point 1 --scheme auto --camera synthetic
 //       --gripper sim --calibration edge_fw/app/config/sim_camera.json --frames 40
 //
@@ -57,7 +57,7 @@ void on_signal(int) {
 
 struct Options {
   std::string host = "127.0.0.1";
-  std::uint16_t port = 7700;
+  std::uint16_t port = 7443;  // the server's default robots' port
   std::string ca, cert, key, server_name = "localhost", device = "robot-1";
   std::string tls_keylog;  // empty: no key log
   bool insecure = false;
