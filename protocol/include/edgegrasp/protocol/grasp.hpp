@@ -13,7 +13,8 @@ struct ObjectBox {
 
 // A grasp rectangle in input-image pixels (SPEC.md §5.4).
 // width: the gripper opening (along the angle); height: the plate size (across it);
-// angle: radians in [-pi/2, pi/2), counter-clockwise from the image x axis; score in [0, 1].
+// angle: radians in [-pi/2, pi/2) from the image x axis towards +y, the direction (cos a, sin a)
+// in image coordinates: with y pointing down that is clockwise on screen; score in [0, 1].
 struct Grasp {
   float cx = 0, cy = 0, width = 0, height = 0, angle = 0, score = 0;
   ObjectBox object;
