@@ -26,6 +26,8 @@ PACKAGES=(
   qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
   # scale-out: the balancer of the failover test (deploy/haproxy)
   haproxy
+  # the Wireshark dissector's test (tools/wireshark)
+  tshark
 )
 
 # `make models` (scripts/bootstrap.sh --models) also renders scenes with Blender (~300 MB).
