@@ -2,6 +2,7 @@
 # bus; the program `edgegrasp-gripper-sim` runs it on a SocketCAN interface (HIL, developers).
 add_library(edgegrasp_hal_gripper_emu
   src/object_dictionary.cpp
+  src/eds.cpp
   src/drive_model.cpp
   src/gripper_node.cpp)
 add_library(edgegrasp::hal_gripper_emu ALIAS edgegrasp_hal_gripper_emu)

@@ -4,7 +4,7 @@
 //       wait:holding expect-width:0.030 inject:60A#2B01200010230000 wait:fault
 //       expect-fault:emergency
 // Steps:
-//   up                      bring-up (start) and wait until idle
+//   up                      bring-up (start) and wait until idle; fails at once on a fault
 //   start                   bring-up without waiting (for bring-ups that must fail)
 //   open:<m> close:<N>      commands built from a fresh observation (now)
 //   stale-open:<m>          a command built from an observation 1 s old: must be refused
@@ -16,166 +16,24 @@
 //   expect-error:<name>     last driver error (canopen::to_string names, e.g. heartbeat-lost)
 //   inject:<frame>          send a raw frame (cansend syntax) from a second socket
 //   sleep:<s>               keep polling for s seconds
+// Or one generic CANopen command for any node (ctl_commands.hpp), candump-style output:
+//   edgegrasp-gripper-ctl --iface vcan0 sdo read 10 1018:1 u32
+//   edgegrasp-gripper-ctl --iface vcan0 -- sdo write 10 607A:0 i32 -5000
+//   edgegrasp-gripper-ctl --iface vcan0 nmt reset-node 10 | hb watch 10 3 | scan
 #include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
+#include "ctl_commands.hpp"
+#include "ctl_session.hpp"
 #include "edgegrasp/hal/canopen/gripper_driver.hpp"
 #include "edgegrasp/hal/linux/socketcan_bus.hpp"
 
-namespace {
-
 using namespace edgegrasp::hal;
-
-const char* mode_name(GripperMode m) {
-  switch (m) {
-    case GripperMode::kOffline:
-      return "offline";
-    case GripperMode::kStarting:
-      return "starting";
-    case GripperMode::kIdle:
-      return "idle";
-    case GripperMode::kMoving:
-      return "moving";
-    case GripperMode::kHolding:
-      return "holding";
-    case GripperMode::kFault:
-      return "fault";
-  }
-  return "?";
-}
-
-const char* fault_name(GripperFault f) {
-  switch (f) {
-    case GripperFault::kNone:
-      return "none";
-    case GripperFault::kDrive:
-      return "drive";
-    case GripperFault::kEmergency:
-      return "emergency";
-    case GripperFault::kCommunicationLost:
-      return "communication-lost";
-    case GripperFault::kTimeout:
-      return "timeout";
-    case GripperFault::kMotionTimeout:
-      return "motion-timeout";
-    case GripperFault::kConfiguration:
-      return "configuration";
-  }
-  return "?";
-}
-
-const char* result_name(GripperResult r) {
-  switch (r) {
-    case GripperResult::kAccepted:
-      return "accepted";
-    case GripperResult::kStale:
-      return "stale";
-    case GripperResult::kNotReady:
-      return "not-ready";
-    case GripperResult::kBusy:
-      return "busy";
-    case GripperResult::kInvalidArgument:
-      return "invalid-argument";
-  }
-  return "?";
-}
-
-class Session {
- public:
-  Session(canopen::GripperDriver& driver, CanBus& injector, const Clock& clock)
-      : driver_(driver), injector_(injector), clock_(clock), t0_(clock.now()) {}
-
-  double t() const { return std::chrono::duration<double>(clock_.now() - t0_).count(); }
-
-  /// One control-loop period: 5 ms, well under heartbeat_period / 2.
-  void tick() {
-    const auto before = driver_.state();
-    const canopen::Error e = driver_.poll(clock_.now());
-    const auto after = driver_.state();
-    if (after.mode != before.mode || e != canopen::Error::kNone) report(e);
-    struct timespec ts {
-      0, 5'000'000
-    };
-    nanosleep(&ts, nullptr);
-  }
-  void report(canopen::Error e) {
-    const auto s = driver_.state();
-    std::printf(
-        "ctl: t=%.3f mode=%s width=%.4f held=%d fault=%s code=0x%04X error=%s\n", t(),
-        mode_name(s.mode), s.width_m, s.object_held ? 1 : 0, fault_name(s.fault), s.fault_code,
-        std::string(canopen::to_string(e == canopen::Error::kNone ? driver_.last_error() : e))
-            .c_str());
-    std::fflush(stdout);
-  }
-  bool wait(const std::string& mode, double seconds) {
-    const double end = t() + seconds;
-    while (t() < end) {
-      if (mode == mode_name(driver_.state().mode)) return true;
-      tick();
-    }
-    return mode == mode_name(driver_.state().mode);
-  }
-  bool run(const std::string& step) {
-    const auto colon = step.find(':');
-    const std::string verb = step.substr(0, colon);
-    const std::string arg = colon == std::string::npos ? "" : step.substr(colon + 1);
-    std::printf("ctl: t=%.3f step %s\n", t(), step.c_str());
-    std::fflush(stdout);
-    if (verb == "start") return driver_.start() == canopen::Error::kNone;
-    if (verb == "up") {
-      if (driver_.start() != canopen::Error::kNone) return false;
-      return wait("idle", 5.0);
-    }
-    if (verb == "open" || verb == "close" || verb == "stale-open") {
-      const double v = std::atof(arg.c_str());
-      const TimePoint observed =
-          verb == "stale-open" ? clock_.now() - std::chrono::seconds(1) : clock_.now();
-      const GripperResult r =
-          verb == "close" ? driver_.close(v, observed) : driver_.open(v, observed);
-      std::printf("ctl: t=%.3f %s -> %s\n", t(), step.c_str(), result_name(r));
-      return verb == "stale-open" ? r == GripperResult::kStale : r == GripperResult::kAccepted;
-    }
-    if (verb == "stop") return driver_.stop() == GripperResult::kAccepted;
-    if (verb == "reset")
-      return driver_.reset_fault() == GripperResult::kAccepted && wait("idle", 5.0);
-    if (verb == "wait") {
-      const auto c2 = arg.find(':');
-      const double secs = c2 == std::string::npos ? 5.0 : std::atof(arg.substr(c2 + 1).c_str());
-      return wait(arg.substr(0, c2), secs);
-    }
-    if (verb == "expect-width") {
-      const double w = driver_.state().width_m;
-      const double want = std::atof(arg.c_str());
-      return w > want - 0.0005 && w < want + 0.0005;
-    }
-    if (verb == "expect-fault") return arg == fault_name(driver_.state().fault);
-    if (verb == "expect-error") return arg == canopen::to_string(driver_.last_error());
-    if (verb == "inject") {
-      const auto frame = parse_can_frame(arg);
-      return frame && injector_.send(*frame) == CanResult::kOk;
-    }
-    if (verb == "sleep") {
-      const double end = t() + std::atof(arg.c_str());
-      while (t() < end) tick();
-      return true;
-    }
-    std::fprintf(stderr, "ctl: unknown step '%s'\n", step.c_str());
-    return false;
-  }
-
- private:
-  canopen::GripperDriver& driver_;
-  CanBus& injector_;
-  const Clock& clock_;
-  TimePoint t0_;
-};
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Drive a CANopen CiA 402 gripper step by step (HIL checks, bench use)"};
@@ -197,13 +55,38 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "edgegrasp-gripper-ctl: %s\n", error.c_str());
     return 2;
   }
+  if (tools::is_command(steps)) {
+    SteadyClock clock;
+    tools::CommandIo io;
+    io.bus = bus.get();
+    io.clock = &clock;
+    io.iface = iface;
+    io.idle = [&bus] { bus->wait_readable(std::chrono::milliseconds(1)); };
+    io.print = [](const std::string& line) {
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+    };
+    return tools::run_command(steps, io);
+  }
   bus->set_error_frames(true);
   canopen::GripperConfig config;
   config.node_id = static_cast<uint8_t>(node_id);
   config.heartbeat_period = std::chrono::milliseconds(heartbeat_ms);
   SteadyClock clock;
   canopen::GripperDriver driver(*bus, clock, config);
-  Session session(driver, *injector, clock);
+  tools::CtlIo io;
+  io.idle = [] {
+    // One control-loop period: 5 ms, well under heartbeat_period / 2.
+    struct timespec ts {
+      0, 5'000'000
+    };
+    nanosleep(&ts, nullptr);
+  };
+  io.print = [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  tools::CtlSession session(driver, *injector, clock, io);
   for (const std::string& step : steps) {
     if (!session.run(step)) {
       session.report(canopen::Error::kNone);

@@ -8,7 +8,7 @@ edgegrasp_add_test(hal_file_camera_test SOURCES file_camera_test.cpp LIBS edgegr
 if(TARGET edgegrasp_scenes)
   edgegrasp_add_test(hal_scene_camera_test SOURCES scene_camera_test.cpp LIBS edgegrasp::hal_sim)
 endif()
-foreach(t IN ITEMS canopen linux emulator scene)
+foreach(t IN ITEMS canopen linux emulator scene tools)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${t}/CMakeLists.txt")
     add_subdirectory(${t})
   endif()

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "edgegrasp/hal/canopen/emcy.hpp"
@@ -230,12 +231,14 @@ void GripperDriver::step_script(TimePoint now) {
     sdo_.clear();
     if (done.kind == K::kReadDeviceType && (value & 0xFFFFU) != cia402::kProfile402) {
       need_full_bringup_ = true;
+      refused_value_ = value;
       raise(Error::kWrongDeviceType, GripperFault::kConfiguration, 0, now, false);
       return;
     }
     if (done.kind == K::kReadMode &&
         static_cast<int8_t>(value & 0xFFU) != cia402::kModeProfilePosition) {
       need_full_bringup_ = true;
+      refused_value_ = value;
       raise(Error::kModeNotAccepted, GripperFault::kConfiguration, 0, now, false);
       return;
     }
@@ -430,6 +433,42 @@ GripperResult GripperDriver::reset_fault() {
   phase_deadline_ = now + config_.state_timeout;
   enable_sent_for_ = 0xFFFF;
   return GripperResult::kAccepted;
+}
+
+std::string GripperDriver::error_detail() const {
+  char text[160];
+  switch (last_error_) {
+    case Error::kWrongDeviceType:
+      std::snprintf(text, sizeof text, "0x1000 = 0x%08X (profile %u, expected %u)",
+                    static_cast<unsigned>(refused_value_),
+                    static_cast<unsigned>(refused_value_ & 0xFFFFU),
+                    static_cast<unsigned>(cia402::kProfile402));
+      return text;
+    case Error::kModeNotAccepted:
+      std::snprintf(text, sizeof text, "0x6061 = %d (expected %d)",
+                    static_cast<int>(static_cast<int8_t>(refused_value_ & 0xFFU)),
+                    static_cast<int>(cia402::kModeProfilePosition));
+      return text;
+    case Error::kSdoAbort: {
+      const std::string meaning(sdo_abort_text(sdo_.abort_code()));
+      int at =
+          std::snprintf(text, sizeof text, "0x%04X:%02X aborted 0x%08X (%s)", sdo_.abort_index(),
+                        sdo_.abort_sub(), sdo_.abort_code(), meaning.c_str());
+      if (at > 0 && (sdo_.abort_index() != sdo_.index() || sdo_.abort_sub() != sdo_.sub())) {
+        std::snprintf(text + at, sizeof text - static_cast<std::size_t>(at),
+                      "; the request was 0x%04X:%02X", sdo_.index(), sdo_.sub());
+      }
+      return text;
+    }
+    case Error::kSdoTimeout:
+      std::snprintf(
+          text, sizeof text, "no answer to 0x%04X:%02X within %lld ms", sdo_.index(), sdo_.sub(),
+          static_cast<long long>(
+              std::chrono::duration_cast<std::chrono::milliseconds>(config_.sdo_timeout).count()));
+      return text;
+    default:
+      return {};
+  }
 }
 
 GripperState GripperDriver::state() const {

@@ -4,10 +4,14 @@ namespace edgegrasp::hal::canopen {
 
 std::string_view sdo_abort_text(uint32_t code) {
   switch (code) {
+    case kAbortToggle:
+      return "toggle bit not alternated";
     case kAbortTimeout:
       return "SDO protocol timed out";
     case kAbortCommand:
       return "command specifier not valid or unknown";
+    case kAbortOutOfMemory:
+      return "out of memory";
     case kAbortUnsupportedAccess:
       return "unsupported access to an object";
     case kAbortWriteOnly:

@@ -2,9 +2,34 @@
 
 namespace edgegrasp::hal::emulator {
 
-void ObjectDictionary::add(uint16_t index, uint8_t sub, uint8_t size, Access access, uint32_t value,
-                           bool mappable) {
-  entries_[key(index, sub)] = OdEntry{value, size, access, mappable, value};
+void ObjectDictionary::add(uint16_t index, uint8_t sub, DataType type, Access access,
+                           uint32_t value, std::string_view name, bool mappable) {
+  OdEntry e;
+  e.value = value;
+  e.size = type_size(type);
+  e.access = access;
+  e.mappable = mappable;
+  e.default_value = value;
+  e.type = type;
+  e.name = name;
+  entries_[key(index, sub)] = std::move(e);
+}
+
+void ObjectDictionary::add_string(uint16_t index, uint8_t sub, std::string_view name,
+                                  std::string_view text) {
+  OdEntry e;
+  e.size = static_cast<uint8_t>(text.size() > 255 ? 255 : text.size());
+  e.access = Access::kConst;
+  e.type = DataType::kVisibleString;
+  e.name = name;
+  e.text = text.substr(0, e.size);
+  entries_[key(index, sub)] = std::move(e);
+}
+
+std::string ObjectDictionary::object_name(uint16_t index) const {
+  if (auto it = object_names_.find(index); it != object_names_.end()) return it->second;
+  const OdEntry* e = find(index, 0);
+  return e == nullptr ? std::string() : e->name;
 }
 
 OdEntry* ObjectDictionary::find(uint16_t index, uint8_t sub) {

@@ -276,6 +276,7 @@ TEST_F(GripperDriverTest, SdoTimeout_DuringBringUpAbortsAndFaults) {
   EXPECT_EQ(take(), Frames{"60A#8000100000000405"});
   EXPECT_EQ(driver->state().mode, GripperMode::kFault);
   EXPECT_EQ(driver->state().fault, GripperFault::kTimeout);
+  EXPECT_EQ(driver->error_detail(), "no answer to 0x1000:00 within 100 ms");
 }
 
 TEST_F(GripperDriverTest, SdoAbort_StopsBringUpWithCode) {
@@ -286,6 +287,24 @@ TEST_F(GripperDriverTest, SdoAbort_StopsBringUpWithCode) {
   EXPECT_EQ(driver->last_error(), Error::kSdoAbort);
   EXPECT_EQ(driver->last_abort_code(), kAbortValueRange);
   EXPECT_EQ(driver->state().fault, GripperFault::kConfiguration);
+  EXPECT_EQ(driver->error_detail(), "0x6081:00 aborted 0x06090030 (invalid value for parameter)");
+}
+
+// Given a node that answers the 0x1000 read with an abort naming 0x1001, then bring-up stops at
+// once with kSdoAbort (not a timeout 100 ms later) and the detail names both indices.
+TEST_F(GripperDriverTest, SdoAbortWithOtherIndex_ReportedAsAbort) {
+  auto_sdo = false;
+  ASSERT_EQ(driver->start(), Error::kNone);
+  EXPECT_EQ(take(), (Frames{"000#800A", "60A#4000100000000000"}));
+  send("58A#8001100000000206");
+  EXPECT_EQ(driver->poll(clock.now()), Error::kSdoAbort);
+  EXPECT_EQ(take(), Frames{}) << "an abort is not answered";
+  EXPECT_EQ(driver->last_abort_code(), kAbortNoObject);
+  EXPECT_EQ(driver->last_abort_index(), 0x1001);
+  EXPECT_EQ(driver->state().fault, GripperFault::kConfiguration);
+  EXPECT_EQ(driver->error_detail(),
+            "0x1001:00 aborted 0x06020000 (object does not exist in the object dictionary); the "
+            "request was 0x1000:00");
 }
 
 TEST_F(GripperDriverTest, WrongDeviceType_Refused) {
@@ -293,6 +312,8 @@ TEST_F(GripperDriverTest, WrongDeviceType_Refused) {
   ASSERT_EQ(driver->start(), Error::kNone);
   EXPECT_EQ(exchange(), (Frames{"000#800A", "60A#4000100000000000"}));
   EXPECT_EQ(driver->last_error(), Error::kWrongDeviceType);
+  EXPECT_EQ(driver->refused_value(), 0x00000191U);
+  EXPECT_EQ(driver->error_detail(), "0x1000 = 0x00000191 (profile 401, expected 402)");
 }
 
 TEST_F(GripperDriverTest, ModeNotAccepted_Refused) {
@@ -301,6 +322,7 @@ TEST_F(GripperDriverTest, ModeNotAccepted_Refused) {
   const Frames f = exchange();
   EXPECT_EQ(f.back(), "60A#4061600000000000");
   EXPECT_EQ(driver->last_error(), Error::kModeNotAccepted);
+  EXPECT_EQ(driver->error_detail(), "0x6061 = 3 (expected 1)");
 }
 
 TEST_F(GripperDriverTest, DriveFault_ReadsErrorCodeThenResetReenables) {

@@ -9,7 +9,7 @@ namespace edgegrasp::hal::canopen {
 enum class Error : uint8_t {
   kNone = 0,
   kSdoTimeout,        ///< no SDO response within the SDO timeout; the client sent abort 0x05040000
-  kSdoAbort,          ///< the node aborted the transfer; the code is in last_abort_code()
+  kSdoAbort,          ///< the node aborted the transfer (any index it named); last_abort_code()
   kSdoProtocol,       ///< unexpected SDO response (wrong index, segmented transfer); aborted
   kWrongDeviceType,   ///< 0x1000 does not name the CiA 402 drive profile; bring-up stopped
   kModeNotAccepted,   ///< 0x6061 did not report profile position (1) after writing 0x6060

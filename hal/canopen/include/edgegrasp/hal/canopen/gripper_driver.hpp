@@ -15,6 +15,7 @@
 // motion that outlives its watchdog is quick-stopped; reset_fault() clears drive faults with a
 // fault reset (0x0080) and re-enables, and redoes the whole bring-up after communication loss.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "edgegrasp/hal/can_bus.hpp"
@@ -48,6 +49,16 @@ class GripperDriver final : public Gripper {
   /// The error behind the current fault or the last refused command.
   Error last_error() const { return last_error_; }
   uint32_t last_abort_code() const { return sdo_.abort_code(); }
+  /// The index:sub the last SDO abort named (the node's, or ours for timeouts).
+  uint16_t last_abort_index() const { return sdo_.abort_index(); }
+  uint8_t last_abort_sub() const { return sdo_.abort_sub(); }
+  /// The value read that made bring-up refuse the node: 0x1000 for kWrongDeviceType, 0x6061 for
+  /// kModeNotAccepted.
+  uint32_t refused_value() const { return refused_value_; }
+  /// last_error() with what was read or named, for people: "0x1000 = 0x00000191 (profile 401,
+  /// expected 402)", "0x6081:00 aborted 0x06090030 (invalid value for parameter)"; empty when
+  /// the error has no detail.
+  std::string error_detail() const;
   cia402::State drive_state() const { return cia402::decode_state(statusword_); }
   uint16_t statusword() const { return statusword_; }
   int32_t actual_position() const { return actual_position_; }
@@ -118,6 +129,7 @@ class GripperDriver final : public Gripper {
   bool move_closing_ = false;
   uint16_t move_force_ = 0;
   uint64_t clamped_ = 0;
+  uint32_t refused_value_ = 0;
 };
 
 }  // namespace edgegrasp::hal::canopen

@@ -48,8 +48,10 @@ constexpr uint8_t sdo_download_command(uint8_t size) {
 }
 
 // SDO abort codes (CiA 301 table 22) that this code emits or interprets.
+inline constexpr uint32_t kAbortToggle = 0x0503'0000;
 inline constexpr uint32_t kAbortTimeout = 0x0504'0000;
 inline constexpr uint32_t kAbortCommand = 0x0504'0001;
+inline constexpr uint32_t kAbortOutOfMemory = 0x0504'0005;
 inline constexpr uint32_t kAbortUnsupportedAccess = 0x0601'0000;
 inline constexpr uint32_t kAbortWriteOnly = 0x0601'0001;
 inline constexpr uint32_t kAbortReadOnly = 0x0601'0002;
