@@ -303,10 +303,11 @@ void EdgeLoop::log_frame(const InFlight& f, const char* outcome, const link::Lin
   if (answer != nullptr) {
     const auto& g = answer->grasps;
     std::fprintf(log_,
-                 ",\"seq\":%u,\"server\":{\"queue_ms\":%.3f,\"decode_ms\":%.3f,\"detect_ms\":%.3f},"
+                 ",\"seq\":%u,\"epoch\":%" PRIu64
+                 ",\"server\":{\"queue_ms\":%.3f,\"decode_ms\":%.3f,\"detect_ms\":%.3f},"
                  "\"grasps\":%zu",
-                 answer->seq, g.queue_us / 1000.0, g.decode_us / 1000.0, g.detect_us / 1000.0,
-                 g.grasps.size());
+                 answer->seq, static_cast<std::uint64_t>(answer->epoch), g.queue_us / 1000.0,
+                 g.decode_us / 1000.0, g.detect_us / 1000.0, g.grasps.size());
     if (!g.grasps.empty()) {
       const auto& b = g.grasps.front();
       std::fprintf(log_,

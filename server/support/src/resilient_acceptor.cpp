@@ -76,6 +76,9 @@ struct ResilientAcceptor::State : std::enable_shared_from_this<ResilientAcceptor
   }
 
   void on_accept(const boost::system::error_code& ec, tcp::socket socket) {
+    // Out of descriptors: let the reserve go before anything else runs (even comparing error
+    // categories or a sanitizer's checks may need a descriptor). value() is a plain read.
+    if (ec && (ec.value() == EMFILE || ec.value() == ENFILE)) release_reserve();
     if (closed || !acceptor.is_open()) return;
     if (!ec) {
       backoff = kFirstBackoff;
@@ -83,7 +86,6 @@ struct ResilientAcceptor::State : std::enable_shared_from_this<ResilientAcceptor
       on_socket(std::move(socket));
       return accept();
     }
-    if (ec == asio::error::no_descriptors || ec.value() == ENFILE) release_reserve();
     ++errors;
     if (on_error) on_error(ec);
     const auto wait = backoff;

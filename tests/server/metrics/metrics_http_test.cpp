@@ -31,10 +31,12 @@ struct Reply {
   std::string body;
 };
 
-Reply get(unsigned short port, const std::string& target) {
+Reply get(unsigned short port, const std::string& target,
+          std::chrono::milliseconds before_request = std::chrono::milliseconds(0)) {
   asio::io_context io;
   tcp::socket socket(io);
   socket.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+  std::this_thread::sleep_for(before_request);
   // A listener that stopped accepting leaves the connection in its backlog: fail, not hang.
   const timeval timeout{5, 0};
   ::setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
@@ -117,6 +119,11 @@ TEST_F(MetricsHttp, Metrics_PassesPromtoolCheck) {
 // again, then the listener is still accepting: /healthz answers (before, the first failed
 // accept stopped it for good and a kubelet would have restarted a healthy server).
 TEST_F(MetricsHttp, OutOfDescriptors_ListenerKeepsAccepting) {
+  // The paths this test takes, once with descriptors to spare: under UBSan the first run of a
+  // code path checks types through a pipe(2), which fails (a false report) once the table is
+  // full. So: an exchange, and one whose request comes after the server has started to wait.
+  ASSERT_EQ(get(server_->port(), "/healthz").status, 200U);
+  ASSERT_EQ(get(server_->port(), "/healthz", 200ms).status, 200U);
   asio::io_context io;
   tcp::socket early(io);
   early.open(tcp::v4());

@@ -73,6 +73,11 @@ TEST_F(ResilientAcceptorTest, AcceptsConnections) {
 // clients before the filler is released.)
 TEST_F(ResilientAcceptorTest, OutOfDescriptors_BacksOffThenRecovers) {
   asio::io_context io;
+  // One connection first, with descriptors to spare: under UBSan the first run of a code path
+  // checks types through a pipe(2), which fails (a false report) once the table is full.
+  tcp::socket warm(io);
+  warm.connect({asio::ip::make_address("127.0.0.1"), acceptor_.port()});
+  ASSERT_TRUE(wait_for([&] { return accepted_ == 1; }, 5s));
   std::vector<tcp::socket> clients;
   for (int i = 0; i < 3; ++i) {
     clients.emplace_back(io);
@@ -85,10 +90,10 @@ TEST_F(ResilientAcceptorTest, OutOfDescriptors_BacksOffThenRecovers) {
   const auto errors = acceptor_.accept_errors();
   exhausted.release();
   EXPECT_TRUE(failed) << "accept never failed: the descriptor table was not full";
-  EXPECT_LE(accepted_.load(), 2);
+  EXPECT_LE(accepted_.load(), 3);
   // 5 ms doubling to 1 s: about 8 attempts in the first second. A spin would make thousands.
   EXPECT_LT(errors, 40U);
-  EXPECT_TRUE(wait_for([&] { return accepted_ == 3; }, 5s)) << "accepted " << accepted_.load();
+  EXPECT_TRUE(wait_for([&] { return accepted_ == 4; }, 5s)) << "accepted " << accepted_.load();
 }
 
 TEST_F(ResilientAcceptorTest, CloseStopsAcceptingAndIsIdempotent) {
