@@ -15,6 +15,7 @@ option(EDGEGRASP_WERROR "Treat warnings in our code as errors" OFF)
 option(EDGEGRASP_BUILD_SERVER "Build the decode-and-detect server (needs LibTorch, OpenCV)" ON)
 option(EDGEGRASP_BUILD_FUZZERS "Build libFuzzer targets (clang only)" OFF)
 option(EDGEGRASP_BUILD_BENCH "Build Google Benchmark targets (developer mode)" ON)
+option(EDGEGRASP_BUILD_ROS "Build the ROS 1 node (ros/) where Debian's ROS 1 packages are found" ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(EdgegraspWarnings)
@@ -38,6 +39,12 @@ endforeach()
 if(EDGEGRASP_BUILD_SERVER AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt")
   add_subdirectory(server)
   add_subdirectory(demo)
+endif()
+# The ROS node is optional by design (ros/ says so and returns when ROS is missing); host builds
+# with the server only, after it, so its end-to-end test can start the real server.
+if(EDGEGRASP_BUILD_ROS AND EDGEGRASP_BUILD_SERVER AND NOT EDGEGRASP_BUILD_FUZZERS
+   AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt")
+  add_subdirectory(ros)
 endif()
 
 if(EDGEGRASP_DEVELOPER_MODE)

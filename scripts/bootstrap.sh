@@ -28,6 +28,10 @@ PACKAGES=(
   haproxy
   # the Wireshark dissector's test (tools/wireshark)
   tshark
+  # the ROS 1 node (ros/): Debian 12's ROS 1 (roscpp, messages, gencpp/genpy, roscore)
+  ros-core libroscpp-dev libsensor-msgs-dev libcv-bridge-dev libvisualization-msgs-dev
+  libstd-msgs-dev libgeometry-msgs-dev ros-std-msgs ros-geometry-msgs ros-message-generation
+  python3-genmsg python3-gencpp python3-genpy python3-std-msgs python3-geometry-msgs catkin
 )
 
 # `make models` (scripts/bootstrap.sh --models) also renders scenes with Blender (~300 MB).
