@@ -10,5 +10,6 @@ add_test(NAME attack.suite
 set_tests_properties(attack.suite PROPERTIES
   ENVIRONMENT
     "EDGEGRASP_SERVER_BIN=$<TARGET_FILE:edgegrasp-server>;PYTHONDONTWRITEBYTECODE=1;EDGEGRASP_SERVER_BACKEND=$<IF:$<BOOL:${EDGEGRASP_SERVER_TORCH}>,torch,opencv>"
-  TIMEOUT 300
+  # ~80 s alone; 170 s measured beside parallel builds and tests on 2 cores.
+  TIMEOUT 600
   LABELS "attack;e2e")
