@@ -56,3 +56,6 @@ endif()
 if(EDGEGRASP_BUILD_FUZZERS)
   add_subdirectory(tests/fuzz)
 endif()
+
+# install() rules and CPack (.deb for the server, the edge and the models): deploy/PACKAGING.md.
+include(EdgegraspPackaging)

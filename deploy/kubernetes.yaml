@@ -12,6 +12,13 @@ spec:
       labels: {app: edgegrasp-server}
     spec:
       terminationGracePeriodSeconds: 20   # SIGTERM drains in-flight frames first
+      automountServiceAccountToken: false
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 65532
+        runAsGroup: 65532
+        fsGroup: 65532
+        seccompProfile: {type: RuntimeDefault}
       containers:
         - name: server
           image: edgegrasp/server:0.1.0
@@ -29,14 +36,30 @@ spec:
           livenessProbe:
             httpGet: {path: /healthz, port: probes}
             periodSeconds: 10
+            failureThreshold: 3
+          # Warm-up (every decoder and the detector once per --warmup-size) runs before /readyz
+          # says 200; the liveness probe waits for it instead of killing a slow start.
+          startupProbe:
+            httpGet: {path: /healthz, port: probes}
+            periodSeconds: 2
+            failureThreshold: 60
+          # A CPU limit equal to the request: the HPA below scales on CPU utilisation of the
+          # request, and a burstable inference pod would make that signal meaningless.
           resources:
             requests: {cpu: "2", memory: 1Gi}
-            limits: {memory: 4Gi}
+            limits: {cpu: "2", memory: 4Gi}
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities: {drop: [ALL]}
           volumeMounts:
             - {name: pki, mountPath: /etc/edgegrasp/pki, readOnly: true}
+            - {name: tmp, mountPath: /tmp}
       volumes:
+        - name: tmp
+          emptyDir: {medium: Memory, sizeLimit: 64Mi}
         - name: pki
-          secret: {secretName: edgegrasp-pki}
+          secret: {secretName: edgegrasp-pki, defaultMode: 0440}
 ---
 apiVersion: v1
 kind: Service
@@ -60,3 +83,22 @@ spec:
   ingress:
     - ports:
         - {protocol: TCP, port: 7443}
+---
+# Scale on CPU: the detector is CPU-bound, one pod serves ~N robots at the frame rate its
+# two cores allow (bench/); new pods take new robots, established sessions stay where they are.
+apiVersion: autoscaling/v2
+kind: HorizontalPodAutoscaler
+metadata:
+  name: edgegrasp-server
+spec:
+  scaleTargetRef: {apiVersion: apps/v1, kind: Deployment, name: edgegrasp-server}
+  minReplicas: 2
+  maxReplicas: 10
+  metrics:
+    - type: Resource
+      resource:
+        name: cpu
+        target: {type: Utilization, averageUtilization: 70}
+  behavior:
+    scaleDown:
+      stabilizationWindowSeconds: 300   # a robot reconnects after a drain: do not flap

@@ -32,7 +32,14 @@ PACKAGES=(
   ros-core libroscpp-dev libsensor-msgs-dev libcv-bridge-dev libvisualization-msgs-dev
   libstd-msgs-dev libgeometry-msgs-dev ros-std-msgs ros-geometry-msgs ros-message-generation
   python3-genmsg python3-gencpp python3-genpy python3-std-msgs python3-geometry-msgs catkin
+  # packages and deployment checks (scripts/package.sh): .deb checks, unit verification
+  lintian dpkg-dev systemd
 )
+# Node.js and npm validate the Kubernetes manifests (deploy/validate). Debian's where no node is
+# installed at all; a machine that has its own Node.js keeps it (Debian's npm would conflict).
+if ! command -v node > /dev/null 2>&1 || ! command -v npm > /dev/null 2>&1; then
+  PACKAGES+=(nodejs npm)
+fi
 
 # `make models` (scripts/bootstrap.sh --models) also renders scenes with Blender (~300 MB).
 if [ "${1:-}" = "--models" ]; then
@@ -47,12 +54,23 @@ for a in "${CROSS_ARCHS[@]}"; do
   PACKAGES+=("libssl-dev:$a" "libboost-dev:$a")
 done
 
+# The npm validators, pinned by deploy/validate/package-lock.json (the npm registry only).
+npm_validators() {
+  local dir
+  dir=$(cd "$(dirname "$0")/../deploy/validate" && pwd)
+  [ -d "$dir/node_modules" ] && return 0
+  echo "bootstrap: npm ci in deploy/validate"
+  npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error ||
+    echo "bootstrap: WARNING: npm ci in deploy/validate failed; the manifest checks will fail" >&2
+}
+
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "bootstrap: all ${#PACKAGES[@]} packages present"
+  npm_validators
   exit 0
 fi
 echo "bootstrap: installing ${#missing[@]} packages: ${missing[*]}"
@@ -64,4 +82,5 @@ for a in "${CROSS_ARCHS[@]}"; do
 done
 $SUDO apt-get -o DPkg::Lock::Timeout=600 update -qq
 $SUDO apt-get -o DPkg::Lock::Timeout=600 install -y -qq --no-install-recommends "${missing[@]}"
+npm_validators
 echo "bootstrap: done"

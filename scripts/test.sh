@@ -5,6 +5,7 @@
 #   3. armhf cross build, tests under qemu-arm (default CPU, then Cortex-A9)
 #   4. libFuzzer targets, FUZZ_SECONDS each (default 60)
 #   5. hardware-in-loop: real SocketCAN on vcan inside a qemu-system VM (x86_64 and arm64)
+#   6. package: the .deb packages built and checked, units verified, manifests validated
 #   0. format: every C++ file is clang-format clean (.clang-format)
 # Every stage runs; the script fails when any stage failed. STAGES="host fuzz" picks stages.
 set -uo pipefail
@@ -15,7 +16,7 @@ JOBS=${JOBS:-2}
 # ccache keys on relative paths below the checkout, so a fresh clone elsewhere (CI) reuses objects.
 export CCACHE_BASEDIR=$PWD CCACHE_NOHASHDIR=1
 FUZZ_SECONDS=${FUZZ_SECONDS:-60}
-STAGES=${STAGES:-"format host aarch64 armhf fuzz hil"}
+STAGES=${STAGES:-"format host aarch64 armhf fuzz hil package"}
 declare -a results=()
 failed=0
 
@@ -67,6 +68,7 @@ for s in $STAGES; do
     armhf) stage armhf build_and_test armhf cortex-a9 ;;
     fuzz) stage fuzz scripts/fuzz.sh "$FUZZ_SECONDS" ;;
     hil) stage hil hil ;;
+    package) stage package scripts/package.sh ;;
     *) echo "unknown stage $s" >&2; exit 2 ;;
   esac
 done
