@@ -32,6 +32,8 @@ PACKAGES=(
   ros-core libroscpp-dev libsensor-msgs-dev libcv-bridge-dev libvisualization-msgs-dev
   libstd-msgs-dev libgeometry-msgs-dev ros-std-msgs ros-geometry-msgs ros-message-generation
   python3-genmsg python3-gencpp python3-genpy python3-std-msgs python3-geometry-msgs catkin
+  # the gripper's DBC decoded by an independent CAN tool in a test (Debian 12 has no cantools)
+  python3-canmatrix
   # packages and deployment checks (scripts/package.sh): .deb checks, unit verification
   lintian dpkg-dev systemd
 )

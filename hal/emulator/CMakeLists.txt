@@ -3,6 +3,7 @@
 add_library(edgegrasp_hal_gripper_emu
   src/object_dictionary.cpp
   src/eds.cpp
+  src/dbc.cpp
   src/drive_model.cpp
   src/gripper_node.cpp)
 add_library(edgegrasp::hal_gripper_emu ALIAS edgegrasp_hal_gripper_emu)

@@ -16,5 +16,4 @@ target_link_libraries(edgegrasp-gripper-ctl PRIVATE edgegrasp::gripper_ctl_sessi
                                                     edgegrasp::warnings)
 add_executable(edgegrasp-gripper-eds gripper_eds_main.cpp)
 target_link_libraries(edgegrasp-gripper-eds PRIVATE edgegrasp::hal_gripper_emu edgegrasp::warnings)
-install(TARGETS edgegrasp-gripper-sim edgegrasp-gripper-ctl edgegrasp-gripper-eds
-        RUNTIME DESTINATION bin)
+# install(): cmake/EdgegraspPackaging.cmake (the packages own what ships).

@@ -3,6 +3,7 @@
 #include "edgegrasp/hal/canopen/cia402.hpp"
 #include "edgegrasp/hal/canopen/emcy.hpp"
 #include "edgegrasp/hal/canopen/nmt.hpp"
+#include "edgegrasp/hal/emulator/pdo_layout.hpp"
 
 namespace edgegrasp::hal::emulator {
 
@@ -81,7 +82,8 @@ ObjectDictionary GripperNode::make_object_dictionary(const NodeConfig& config) {
   od.add(0x1400, 2, T::kUnsigned8, A::kReadWrite, 0xFF, "Transmission type");
   od.name_object(0x1600, "RPDO1 mapping parameter");
   od.add(0x1600, 0, T::kUnsigned8, A::kReadWrite, 1, "Number of mapped objects");
-  od.add(0x1600, 1, T::kUnsigned32, A::kReadWrite, 0x6040'0010, "Mapped object 1");
+  od.add(0x1600, 1, T::kUnsigned32, A::kReadWrite, kRpdo1Signals[0].entry().encoded(),
+         "Mapped object 1");
   for (uint8_t s = 2; s <= 8; ++s)
     od.add(0x1600, s, T::kUnsigned32, A::kReadWrite, 0, "Mapped object " + std::to_string(s));
   od.name_object(0x1800, "TPDO1 communication parameter");
@@ -92,7 +94,8 @@ ObjectDictionary GripperNode::make_object_dictionary(const NodeConfig& config) {
   od.add(0x1800, 5, T::kUnsigned16, A::kReadWrite, 0, "Event timer");
   od.name_object(0x1A00, "TPDO1 mapping parameter");
   od.add(0x1A00, 0, T::kUnsigned8, A::kReadWrite, 1, "Number of mapped objects");
-  od.add(0x1A00, 1, T::kUnsigned32, A::kReadWrite, 0x6041'0010, "Mapped object 1");
+  od.add(0x1A00, 1, T::kUnsigned32, A::kReadWrite, kTpdo1Signals[0].entry().encoded(),
+         "Mapped object 1");
   for (uint8_t s = 2; s <= 8; ++s)
     od.add(0x1A00, s, T::kUnsigned32, A::kReadWrite, 0, "Mapped object " + std::to_string(s));
   // Manufacturer objects: fault injection.
