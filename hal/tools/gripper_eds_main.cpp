@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (eds_path.empty() && dbc_path.empty()) eds_path = "-";
+  // assign(1, c), not = "-": GCC 12 at -O3 reports a false -Wrestrict for the latter.
+  if (eds_path.empty() && dbc_path.empty()) eds_path.assign(1, '-');
   if (!eds_path.empty()) {
     emu::EdsInfo info;
     info.node_id = config.node_id;

@@ -1,7 +1,7 @@
 #!/bin/sh
-# /init of the HIL VM: mounts, loads CAN (and vivid) modules, creates vcan0/vcan1, runs the suite,
-# prints the result line and hands the verdict to qemu (isa-debug-exit on x86_64, semihosting on
-# arm64), then powers off.
+# /init of the HIL VM: mounts, loads the CAN (vivid, virtio-serial) modules, creates vcan0/vcan1,
+# runs the suite, prints the result line and hands the verdict to qemu (isa-debug-exit on x86_64,
+# semihosting on arm64), then powers off.
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev
@@ -41,5 +41,7 @@ if [ -f /hil/expect-vivid ]; then
   done
   export HIL_V4L2_DEVICE=${HIL_V4L2_DEVICE:-/dev/missing-vivid-capture}
 fi
+# The robot-loop test (tests/hil/loop.sh), when run.sh staged it (arm64).
+[ -d /hil/loop ] && export HIL_LOOP=/hil/loop
 sh /hil/suite.sh /hil/bin /hil/data /tmp/hil vcan0 vcan1
 verdict $?

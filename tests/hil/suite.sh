@@ -181,6 +181,11 @@ if [ -n "${HIL_V4L2_DEVICE:-}" ]; then
   check "v4l2 device test ran, not skipped" sh -c "! grep -q SKIPPED '$OUT/v4l2_test.txt'"
 fi
 
+# 9. The robot loop: edge, emulator and the host's server (loop.sh; staged for the arm64 VM only).
+if [ -n "${HIL_LOOP:-}" ]; then
+  . "$HIL_LOOP/loop.sh"
+fi
+
 t_end=$(date +%s)
 total=$((passed + failed))
 echo "suite time: $((t_end - t_start)) s"

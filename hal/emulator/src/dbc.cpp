@@ -219,7 +219,15 @@ std::string make_dbc(uint8_t node_id) {
     for (const Signal& s : m.signals) {
       if (s.values.empty()) continue;
       out += "VAL_ " + std::to_string(m.id) + " " + s.name;
-      for (const auto& [v, text] : s.values) out += " " + std::to_string(v) + " \"" + text + "\"";
+      // Appended piece by piece: GCC 12 at -O3 on armv7 reports a false -Wrestrict for
+      // `" " + std::to_string(v)` (its insert-at-0 path).
+      for (const auto& [v, text] : s.values) {
+        out += ' ';
+        out += std::to_string(v);
+        out += " \"";
+        out += text;
+        out += '"';
+      }
       out += " ;\n";
     }
   }

@@ -52,6 +52,16 @@ GripperNode::GripperNode(CanBus& bus, NodeConfig config)
       od_(make_object_dictionary(config)),
       drive_(config.limits, config.start_position) {}
 
+namespace {
+// "Mapped object N", built by append: GCC 12 at -O3 on armv7 reports a false -Wrestrict for
+// `"literal" + std::to_string(n)` (its insert-at-0 path).
+std::string mapped_object_name(uint8_t sub) {
+  std::string name("Mapped object ");
+  name.append(std::to_string(sub));
+  return name;
+}
+}  // namespace
+
 ObjectDictionary GripperNode::make_object_dictionary(const NodeConfig& config) {
   using T = DataType;
   using A = Access;
@@ -85,7 +95,7 @@ ObjectDictionary GripperNode::make_object_dictionary(const NodeConfig& config) {
   od.add(0x1600, 1, T::kUnsigned32, A::kReadWrite, kRpdo1Signals[0].entry().encoded(),
          "Mapped object 1");
   for (uint8_t s = 2; s <= 8; ++s)
-    od.add(0x1600, s, T::kUnsigned32, A::kReadWrite, 0, "Mapped object " + std::to_string(s));
+    od.add(0x1600, s, T::kUnsigned32, A::kReadWrite, 0, mapped_object_name(s));
   od.name_object(0x1800, "TPDO1 communication parameter");
   od.add(0x1800, 0, T::kUnsigned8, A::kConst, 5, "Highest sub-index supported");
   od.add(0x1800, 1, T::kUnsigned32, A::kReadWrite, co::kCobTpdo1 + n, "COB-ID used by TPDO");
@@ -97,7 +107,7 @@ ObjectDictionary GripperNode::make_object_dictionary(const NodeConfig& config) {
   od.add(0x1A00, 1, T::kUnsigned32, A::kReadWrite, kTpdo1Signals[0].entry().encoded(),
          "Mapped object 1");
   for (uint8_t s = 2; s <= 8; ++s)
-    od.add(0x1A00, s, T::kUnsigned32, A::kReadWrite, 0, "Mapped object " + std::to_string(s));
+    od.add(0x1A00, s, T::kUnsigned32, A::kReadWrite, 0, mapped_object_name(s));
   // Manufacturer objects: fault injection.
   od.add(kInjectFault, 0, T::kUnsigned16, A::kWriteOnly, 0, "Inject drive fault");
   od.add(kSilentHeartbeat, 0, T::kUnsigned8, A::kReadWrite, 0, "Silence heartbeat");
