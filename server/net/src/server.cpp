@@ -96,7 +96,6 @@ struct Server::State : std::enable_shared_from_this<Server::State> {
       entry.source = remote.address();
       sessions.emplace(id, std::move(entry));
     }
-    std::shared_ptr<SessionHandle> session;
     if (tls != nullptr) {
       auto s = std::make_shared<Session<TlsStream>>(TlsStream(std::move(socket), *tls), ctx, id);
       attach(id, s);
