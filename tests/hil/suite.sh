@@ -49,7 +49,7 @@ gap_ms() {
 }
 bringup_golden() {
   grep -v '^#' "$DATA/bringup.frames" | awk '{print $1}' > "$OUT/golden.txt"
-  frames "$1" | awk '$0 == "000#800A" { on = 1 } on && /^(000|60A|58A|20A)#/ { print }
+  frames "$1" | awk '$0 == "60A#4000100000000000" { on = 1 } on && /^(000|60A|58A|20A)#/ { print }
     on && $0 == "20A#0F0010270000" { exit }' \
     > "$OUT/$2.bringup.txt"
   cmp -s "$OUT/golden.txt" "$OUT/$2.bringup.txt" || {

@@ -84,14 +84,13 @@ Error GripperDriver::start() {
   script_.push_back({K::kReadPosition, {cia402::kPositionActual, 0, 0, 0}});
   script_pos_ = 0;
 
-  if (!tx_.send(nmt_frame(NmtCommand::kEnterPreOperational, config_.node_id))) {
-    raise(Error::kBusError, GripperFault::kCommunicationLost, 0, now, false);
-    return Error::kBusError;
-  }
+  // The device type is read before anything is sent that changes the node (SDO works in
+  // pre-operational and operational alike): a node that is not ours is left exactly as it was.
+  // NMT pre-operational follows once 0x1000 says CiA 402 (step_script).
   phase_ = Phase::kConfiguring;
   need_full_bringup_ = false;
   step_script(now);
-  return Error::kNone;
+  return last_error_ == Error::kBusError ? Error::kBusError : Error::kNone;
 }
 
 Error GripperDriver::poll(TimePoint now) {
@@ -233,6 +232,13 @@ void GripperDriver::step_script(TimePoint now) {
       need_full_bringup_ = true;
       refused_value_ = value;
       raise(Error::kWrongDeviceType, GripperFault::kConfiguration, 0, now, false);
+      return;
+    }
+    // Ours: stop its PDOs while the mapping changes (CiA 301 allows PDO remapping only with the
+    // PDO invalid; pre-operational also stops a running node acting on stale RPDOs).
+    if (done.kind == K::kReadDeviceType &&
+        !tx_.send(nmt_frame(NmtCommand::kEnterPreOperational, config_.node_id))) {
+      raise(Error::kBusError, GripperFault::kCommunicationLost, 0, now, false);
       return;
     }
     if (done.kind == K::kReadMode &&

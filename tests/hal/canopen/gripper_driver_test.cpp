@@ -97,8 +97,8 @@ TEST_F(GripperDriverTest, BringUp_ExactFrameSequence) {
   EXPECT_EQ(driver->state().mode, GripperMode::kStarting);
   const Frames config_frames = exchange();
   const Frames expected{
+      "60A#4000100000000000",  // read device type first: nothing changes a node not ours
       "000#800A",              // NMT enter pre-operational
-      "60A#4000100000000000",  // read device type
       "60A#2B17100064000000",  // heartbeat 100 ms
       "60A#230014010A020080",
       "60A#2F00160000000000",
@@ -260,7 +260,8 @@ TEST_F(GripperDriverTest, NodeReboot_ResetRedoesFullBringUp) {
   ASSERT_EQ(driver->reset_fault(), GripperResult::kAccepted);
   const Frames again = exchange();
   ASSERT_FALSE(again.empty());
-  EXPECT_EQ(again.front(), "000#800A");
+  EXPECT_EQ(again.front(), "60A#4000100000000000");
+  EXPECT_EQ(again[1], "000#800A");
   EXPECT_EQ(again.back(), "000#010A");
   EXPECT_EQ(again.size(), 23U);
 }
@@ -268,7 +269,7 @@ TEST_F(GripperDriverTest, NodeReboot_ResetRedoesFullBringUp) {
 TEST_F(GripperDriverTest, SdoTimeout_DuringBringUpAbortsAndFaults) {
   auto_sdo = false;
   ASSERT_EQ(driver->start(), Error::kNone);
-  EXPECT_EQ(take(), (Frames{"000#800A", "60A#4000100000000000"}));
+  EXPECT_EQ(take(), (Frames{"60A#4000100000000000"}));
   clock.advance(99ms);
   EXPECT_EQ(driver->poll(clock.now()), Error::kNone);
   clock.advance(1ms);
@@ -295,7 +296,7 @@ TEST_F(GripperDriverTest, SdoAbort_StopsBringUpWithCode) {
 TEST_F(GripperDriverTest, SdoAbortWithOtherIndex_ReportedAsAbort) {
   auto_sdo = false;
   ASSERT_EQ(driver->start(), Error::kNone);
-  EXPECT_EQ(take(), (Frames{"000#800A", "60A#4000100000000000"}));
+  EXPECT_EQ(take(), (Frames{"60A#4000100000000000"}));
   send("58A#8001100000000206");
   EXPECT_EQ(driver->poll(clock.now()), Error::kSdoAbort);
   EXPECT_EQ(take(), Frames{}) << "an abort is not answered";
@@ -307,10 +308,12 @@ TEST_F(GripperDriverTest, SdoAbortWithOtherIndex_ReportedAsAbort) {
             "request was 0x1000:00");
 }
 
-TEST_F(GripperDriverTest, WrongDeviceType_Refused) {
+// Given a node that is not a CiA 402 drive, when the driver starts, then the only frame it sends
+// is the 0x1000 read: no NMT command and no write, so the foreign node is left as it was.
+TEST_F(GripperDriverTest, WrongDeviceType_RefusedAndNodeLeftUntouched) {
   od[0x1000] = 0x00000191;  // CiA 401 I/O module
   ASSERT_EQ(driver->start(), Error::kNone);
-  EXPECT_EQ(exchange(), (Frames{"000#800A", "60A#4000100000000000"}));
+  EXPECT_EQ(exchange(), (Frames{"60A#4000100000000000"}));
   EXPECT_EQ(driver->last_error(), Error::kWrongDeviceType);
   EXPECT_EQ(driver->refused_value(), 0x00000191U);
   EXPECT_EQ(driver->error_detail(), "0x1000 = 0x00000191 (profile 401, expected 402)");

@@ -5,7 +5,8 @@
 // it drains the bus (frames are only copied there), advances SDO transfers, the bring-up and the
 // CiA 402 state machine, and checks heartbeat, watchdog and set-point timeouts.
 //
-// Bring-up (start()): NMT pre-operational; SDO read 0x1000 (must be CiA 402); 0x1017 heartbeat;
+// Bring-up (start()): SDO read 0x1000 (must be CiA 402; a node that is not is left untouched);
+// NMT pre-operational; 0x1017 heartbeat;
 // RPDO1 = controlword 0x6040 + target 0x607A; TPDO1 = statusword 0x6041 + actual 0x6064 (event
 // driven, event timer); 0x6060 = 1 and 0x6061 checked; 0x6081 velocity; read 0x6064; NMT start;
 // then shutdown / switch on / enable operation over RPDO1 as the statusword advances.
