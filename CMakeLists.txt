@@ -31,7 +31,12 @@ endif()
 find_package(Threads REQUIRED)
 
 add_subdirectory(protocol)
-foreach(part IN ITEMS entropy hal tls link edge_fw)
+# detect/ (the detector's backend-free C++ half) is built with the server, and serves the edge's
+# LOCAL scheme where the edge build has OpenCV DNN (host builds; the cross sysroots have none).
+foreach(part IN ITEMS entropy hal tls link detect edge_fw)
+  if(part STREQUAL "detect" AND NOT EDGEGRASP_BUILD_SERVER)
+    continue()
+  endif()
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
     add_subdirectory(${part})
   endif()

@@ -24,18 +24,18 @@
 #include <vector>
 
 #include "draw_grasp.hpp"
+#include "edgegrasp/detect/rect_metric.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/link/connection.hpp"
-#include "edgegrasp/server/detect/rect_metric.hpp"
 #include "grasp_dataset.hpp"
 
 namespace fs = std::filesystem;
 namespace ep = edgegrasp::protocol;
 namespace el = edgegrasp::link;
-namespace det = edgegrasp::server::detect;
+namespace det = edgegrasp::detect;
 namespace efw = edgegrasp::edge_fw;
 using Clock = std::chrono::steady_clock;
 

@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "draw_grasp.hpp"
+#include "edgegrasp/detect/rect_metric.hpp"
 #include "edgegrasp/hal/sim/scene/scene.hpp"
-#include "edgegrasp/server/detect/rect_metric.hpp"
 
 namespace fs = std::filesystem;
-namespace det = edgegrasp::server::detect;
+namespace det = edgegrasp::detect;
 namespace scene = edgegrasp::hal::sim::scene;
 using json = nlohmann::json;
 

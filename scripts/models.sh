@@ -26,7 +26,7 @@ cmake --preset release >/dev/null
 cmake --build --preset release -j"${JOBS:-2}" --target edgegrasp-eval-grasps edgegrasp-scenes
 for set in synth_test_single synth_test_clutter; do  # the detector card's C++ figures
   echo "-- detector on $set (200 held-out images, C++ evaluator)"
-  build/release/server/detect/tools/edgegrasp-eval-grasps --data "training/data/cache/$set" \
+  build/release/detect/tools/edgegrasp-eval-grasps --data "training/data/cache/$set" \
     --model models/detector
 done
 $PY -m training.codec.evaluate --models models/codec --size 240x320 --out models/codec/eval_240x320

@@ -1,10 +1,10 @@
-# The decode-and-detect server (host only). One library per sub-folder, linked by the app:
+# The decode-and-detect server (host only). One library per sub-folder, linked by the app (the
+# detector's post-processing is the top-level detect/, shared with the edge's LOCAL scheme):
 #   support  the listeners' accept loop (back-off on EMFILE, never stops) and log throttling
 #   metrics  Prometheus text + /healthz /readyz over Boost.Beast
 #   net      TLS 1.3 mutual-auth acceptor, sessions, latest-frame-wins slots
 #   batch    dynamic batcher
 #   infer    backend interface, LibTorch (TorchScript) and OpenCV DNN (ONNX) backends, pipeline
-#   detect   the detector's C++ post-processing (owned by the detector issue, added when present)
 #   app      edgegrasp-server
 find_package(Boost 1.74 REQUIRED)
 find_package(OpenSSL 3 REQUIRED)
@@ -37,9 +37,6 @@ if(EDGEGRASP_SERVER_CUDA AND NOT (EDGEGRASP_SERVER_TORCH AND TORCH_CUDA_LIBRARIE
   message(FATAL_ERROR "EDGEGRASP_SERVER_CUDA needs a CUDA-built LibTorch (Debian's is CPU-only)")
 endif()
 
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/detect/CMakeLists.txt")
-  add_subdirectory(detect)
-endif()
 foreach(sub IN ITEMS support metrics net batch infer app)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
     add_subdirectory(${sub})

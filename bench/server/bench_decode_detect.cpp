@@ -1,6 +1,6 @@
 // Server-side inference per frame at 320x240: rANS decode of a real latent (a sample scene encoded
 // by the edge firmware's int8 encoder) -> the learned decoder -> the two-stage grasp detector (both
-// graphs plus server/detect's proposals, ROI Align and grasp decoding), on each backend, batch 1
+// graphs plus detect/'s proposals, ROI Align and grasp decoding), on each backend, batch 1
 // and batch 4. items/s = frames/s. Ratios printed at the end, each against a baseline measured in
 // this same run:
 //   LibTorch vs OpenCV DNN (the benchmark that picks the server's default backend)
@@ -21,11 +21,11 @@
 #include <string>
 
 #include "../common/ratio_reporter.hpp"
+#include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "edgegrasp/server/detect/params.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
@@ -97,7 +97,7 @@ Stack& stack(const std::string& kind) {
       (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
   s.detector_backend = ei::make_backend(det);
   s.detector = std::make_unique<ei::TwoStageDetector>(
-      *s.detector_backend, edgegrasp::server::detect::load_params(dd / "detector.cfg"));
+      *s.detector_backend, edgegrasp::detect::load_params(dd / "detector.cfg"));
   return stacks.emplace(kind, std::move(s)).first->second;
 }
 

@@ -1,6 +1,7 @@
 # app: the robot's application edgegrasp-edge (camera -> encoder -> link -> grasp -> gripper).
 # The composition root of the edge: it wires hal backends, the encoder, the offload selector,
-# the calibration and the link. JPEG needs libturbojpeg for the target (optional).
+# the calibration and the link. JPEG needs libturbojpeg for the target (optional); LOCAL needs
+# detect/ and OpenCV DNN (optional: host builds have both, the cross sysroots neither).
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig QUIET)
@@ -11,6 +12,8 @@ endif()
 add_library(edgegrasp_edge_app
   src/grasp_selector.cpp
   src/frame_encoder.cpp
+  src/local_detector.cpp
+  src/gripper_runner.cpp
   src/edge_loop.cpp)
 add_library(edgegrasp::edge_app ALIAS edgegrasp_edge_app)
 target_include_directories(edgegrasp_edge_app PUBLIC
@@ -25,6 +28,18 @@ if(EDGE_TURBOJPEG_FOUND)
 else()
   target_compile_definitions(edgegrasp_edge_app PRIVATE EDGEGRASP_EDGE_APP_HAVE_JPEG=0)
   message(STATUS "edge app: no libturbojpeg for this target; the JPEG scheme is left out")
+endif()
+
+if(TARGET edgegrasp::detect)
+  find_package(OpenCV 4 QUIET COMPONENTS core dnn)
+endif()
+if(TARGET edgegrasp::detect AND OpenCV_FOUND)
+  target_include_directories(edgegrasp_edge_app SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(edgegrasp_edge_app PRIVATE edgegrasp::detect opencv_core opencv_dnn)
+  target_compile_definitions(edgegrasp_edge_app PRIVATE EDGEGRASP_EDGE_APP_HAVE_LOCAL=1)
+else()
+  target_compile_definitions(edgegrasp_edge_app PRIVATE EDGEGRASP_EDGE_APP_HAVE_LOCAL=0)
+  message(STATUS "edge app: no detect/ or OpenCV DNN for this target; the LOCAL scheme is left out")
 endif()
 
 add_executable(edgegrasp-edge src/main.cpp)

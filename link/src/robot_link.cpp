@@ -115,6 +115,7 @@ struct RobotLink::Impl {
   std::optional<asio::ssl::context> tls_ctx;  // outlives io: the streams in io's frames use it
   asio::io_context io;
   Backoff backoff;
+  std::uint32_t failed_in_a_row = 0;  // I/O thread only
   asio::steady_timer reconnect_timer;
   std::thread thread;
 
@@ -168,11 +169,24 @@ struct RobotLink::Impl {
       }
       const bool was_up = end_session(why);
       if (stopping) break;
-      if (!was_up) {
-        std::lock_guard lock(mutex);
-        ++stats.failures;
+      const auto delay = backoff.next();
+      if (was_up) {
+        failed_in_a_row = 0;
+      } else {
+        {
+          std::lock_guard lock(mutex);
+          ++stats.failures;
+        }
+        // A robot that cannot reach its server says so, once per attempt (the back-off bounds
+        // the rate), with the reason: refused, unreachable, TLS or HELLO refusal.
+        LinkEvent e;
+        e.kind = LinkEvent::Kind::kConnectFailed;
+        e.detail = why;
+        e.attempt = ++failed_in_a_row;
+        e.retry_in = delay;
+        emit(std::move(e));
       }
-      reconnect_timer.expires_after(backoff.next());
+      reconnect_timer.expires_after(delay);
       boost::system::error_code ec;
       co_await reconnect_timer.async_wait(asio::redirect_error(use_awaitable, ec));
     }

@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 if(NOT TARGET edgegrasp::detect)
-  message(STATUS "edgegrasp-server needs server/detect; not built")
+  message(STATUS "edgegrasp-server needs detect/; not built")
   return()
 endif()
 add_executable(edgegrasp-server main.cpp)

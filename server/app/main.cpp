@@ -164,7 +164,7 @@ int run(const Options& o) {
       (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
   backends.push_back(ei::make_backend(det));
   ei::TwoStageDetector detector(*backends.back(),
-                                edgegrasp::server::detect::load_params(dd / "detector.cfg"));
+                                edgegrasp::detect::load_params(dd / "detector.cfg"));
   spdlog::info("detector from {} on backend {}", o.detector_dir, o.backend);
 
   em::ServerMetrics metrics;

@@ -49,8 +49,12 @@ gap_ms() {
 }
 bringup_golden() {
   grep -v '^#' "$DATA/bringup.frames" | awk '{print $1}' > "$OUT/golden.txt"
-  frames "$1" | awk '$0 == "60A#4000100000000000" { on = 1 } on && /^(000|60A|58A|20A)#/ { print }
-    on && $0 == "20A#0F0010270000" { exit }' \
+  # From the 0x1000 read that precedes the first NMT pre-operational (the tool reads identity
+  # objects before the driver starts) to enable operation.
+  frames "$1" | awk '/^(000|60A|58A|20A)#/ { f[++n] = $0 }
+    END { for (i = 1; i <= n && f[i] != "000#800A"; i++) ; if (i > n) exit
+          for (s = i; s > 1 && f[s] != "60A#4000100000000000"; s--) ;
+          for (k = s; k <= n; k++) { print f[k]; if (f[k] == "20A#0F0010270000") exit } }' \
     > "$OUT/$2.bringup.txt"
   cmp -s "$OUT/golden.txt" "$OUT/$2.bringup.txt" || {
     echo "bring-up differs from golden ($2):"

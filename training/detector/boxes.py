@@ -1,4 +1,4 @@
-"""Anchors and box coding, written out so that server/detect can reproduce them exactly."""
+"""Anchors and box coding, written out so that detect/ can reproduce them exactly."""
 from __future__ import annotations
 
 import math

@@ -1,6 +1,6 @@
 """Detector hyper-parameters shared by training, export and the C++ post-processing.
 
-Everything the C++ side (server/detect) must reproduce is in this one dataclass and is written
+Everything the C++ side (detect/) must reproduce is in this one dataclass and is written
 into models/detector/detector.json by export.py.
 """
 from __future__ import annotations

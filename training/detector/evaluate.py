@@ -1,5 +1,5 @@
 """Rectangle-metric accuracy of a model on a data set (Python side; the C++ evaluator is
-server/detect's edgegrasp-eval-grasps)."""
+detect/'s edgegrasp-eval-grasps)."""
 from __future__ import annotations
 
 import argparse

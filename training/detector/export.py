@@ -1,5 +1,5 @@
 """Export the detector's two graphs (TorchScript for LibTorch, ONNX for OpenCV DNN), the
-post-processing parameters, and golden vectors for server/detect's tests.
+post-processing parameters, and golden vectors for detect/'s tests.
 
   /usr/bin/python3 -m training.detector.export [--checkpoint training/checkpoints/detector/last.pt]
 
@@ -31,7 +31,7 @@ GOLDEN_POOLED_ROWS = 16  # pooled features of the first proposals only: 16 x C x
 
 
 def write_cfg(cfg, path: pathlib.Path, height: int, width: int):
-    """`key value [value...]` lines, read by server/detect's DetectorParams loader."""
+    """`key value [value...]` lines, read by detect/'s DetectorParams loader."""
     rows = {
         "input_height": height, "input_width": width, "feature_stride": cfg.feature_stride,
         "feature_channels": cfg.feature_channels, "num_angle_bins": cfg.num_angle_bins,

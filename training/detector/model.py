@@ -6,7 +6,7 @@
                bbox_deltas [N, 4 (R + 1)]
 
 Anchors, proposal decoding, NMS, ROI Align and grasp decoding sit between the graphs
-(postprocess.py here, server/detect in C++).
+(postprocess.py here, detect/ in C++).
 """
 from __future__ import annotations
 

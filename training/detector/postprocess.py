@@ -1,6 +1,6 @@
 """Between and after the two graphs: proposals, ROI Align, grasp decoding (inference).
 
-server/detect implements the same steps in C++ and is tested against the outputs of these
+detect/ implements the same steps in C++ and is tested against the outputs of these
 functions on golden images.
 """
 from __future__ import annotations

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <string_view>
+#include <thread>
 
 #include "edgegrasp/edge_fw/calib/arm_message.hpp"
 #include "edgegrasp/edge_fw/offload/decision_json.hpp"
@@ -73,12 +74,14 @@ calib::GraspPx to_px(const protocol::Grasp& g) {
 }  // namespace
 
 EdgeLoop::EdgeLoop(LoopConfig config, hal::Camera& camera,
-                   std::vector<std::unique_ptr<FrameEncoder>> encoders, offload::Selector selector,
-                   link::RobotLink& link, GripperPort gripper,
+                   std::vector<std::unique_ptr<FrameEncoder>> encoders,
+                   std::unique_ptr<LocalDetector> local, offload::Selector selector,
+                   link::RobotLink* link, GripperPort gripper,
                    const calib::Calibration& calibration, std::FILE* log, std::FILE* arm_messages)
     : config_(std::move(config)),
       camera_(camera),
       encoders_(std::move(encoders)),
+      local_(std::move(local)),
       selector_(std::move(selector)),
       link_(link),
       gripper_(std::move(gripper)),
@@ -87,12 +90,15 @@ EdgeLoop::EdgeLoop(LoopConfig config, hal::Camera& camera,
       arm_(arm_messages),
       rgb_(camera.format().frame_bytes()) {
   in_flight_.reserve(config_.depth + 4);
+  local_answer_.kind = link::LinkEvent::Kind::kGrasps;
 }
 
 LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
   const auto period = config_.fps > 0 ? std::chrono::duration_cast<hal::Duration>(
                                             std::chrono::duration<double>(1.0 / config_.fps))
                                       : hal::Duration::zero();
+  // Until the first HELLO_ACK the network options are not usable (LOCAL is).
+  selector_.set_link_up(linked());
   while (!stop.load()) {
     auto now = hal::TimePoint(Clock::now().time_since_epoch());
     if (gripper_.poll) gripper_.poll(now);
@@ -103,7 +109,7 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
     }
     const bool room = config_.burst > 0 ? burst_left_ > 0 : in_flight_.size() < config_.depth;
     const bool may_send =
-        !done && !camera_ended_ && link_.connected() && room &&
+        !done && !camera_ended_ && (linked() || local_ != nullptr) && room &&
         (config_.max_frames == 0 || finished_ + in_flight_.size() < config_.max_frames) &&
         now >= next_capture_;
     if (may_send) {
@@ -118,10 +124,14 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
     }
     if ((done || camera_ended_) && in_flight_.empty()) break;
     // Short waits keep the gripper's driver polled (it needs <= heartbeat/2 = 50 ms).
-    if (auto e = link_.next_event(std::chrono::milliseconds(5))) on_event(*e);
+    if (link_ == nullptr) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    } else if (auto e = link_->next_event(std::chrono::milliseconds(5))) {
+      on_event(*e);
+    }
     expire(hal::TimePoint(Clock::now().time_since_epoch()));
   }
-  totals_.stale_after_reconnect = link_.stats().stale_answers;
+  if (link_ != nullptr) totals_.stale_after_reconnect = link_->stats().stale_answers;
   return totals_;
 }
 
@@ -141,6 +151,8 @@ bool EdgeLoop::capture_and_send() {
   const auto t1 = Clock::now();
   f.capture_ms = ms(t1 - t0);
   f.decision = selector_.decide(f.info.timestamp);
+  if (f.decision.chosen().scheme == offload::Scheme::kLocal) return detect_locally(f, t1);
+  if (!linked()) return false;  // only LOCAL runs while the link is down
   auto& encoder = *encoders_[f.decision.option];
   std::string error;
   if (!encoder.encode(rgb_, to_us(f.info.timestamp), frame_, error)) {
@@ -152,12 +164,36 @@ bool EdgeLoop::capture_and_send() {
   }
   f.encode_ms = ms(Clock::now() - t1);
   f.payload_bytes = frame_.data.size();
-  const auto id = link_.send(frame_);
+  const auto id = link_->send(frame_);
   if (!id) return false;  // the link went down between the check and the send
   f.id = *id;
   f.burst = burst_;
   ++totals_.sent;
   in_flight_.push_back(std::move(f));
+  return true;
+}
+
+// LOCAL: the detector runs here, on this frame; its grasps go through the same selection,
+// calibration and gripper path as a server's answer (frame and seq 0: nothing went on the wire).
+bool EdgeLoop::detect_locally(InFlight& f, std::chrono::steady_clock::time_point start) {
+  std::string error;
+  if (!local_->detect(rgb_, local_answer_.grasps.grasps, error)) {
+    ++totals_.encode_errors;
+    log_event(log_, "local_error", "\"error\":" + quoted(error));
+    selector_.set_available(f.decision.option, false);
+    return false;
+  }
+  const auto end = Clock::now();
+  f.encode_ms = ms(end - start);
+  ++totals_.local;
+  local_answer_.at = end;
+  local_answer_.seq = 0;
+  local_answer_.epoch = 0;
+  local_answer_.grasps.queue_us = 0;
+  local_answer_.grasps.decode_us = 0;
+  local_answer_.grasps.detect_us = 0;
+  on_answer(f, local_answer_);
+  ++finished_;
   return true;
 }
 
@@ -220,6 +256,13 @@ void EdgeLoop::on_event(const link::LinkEvent& e) {
       break;
     case K::kServerError:
       log_event(log_, "server_error", "\"error\":" + quoted(e.detail));
+      break;
+    case K::kConnectFailed:
+      log_event(log_, "connect_failed",
+                "\"attempt\":" + std::to_string(e.attempt) + ",\"retry_in_ms\":" +
+                    std::to_string(
+                        std::chrono::duration_cast<std::chrono::milliseconds>(e.retry_in).count()) +
+                    ",\"why\":" + quoted(e.detail));
       break;
   }
 }

@@ -7,6 +7,9 @@
 //       --device robot-1 --models models/codec --point 1 --scheme auto --camera synthetic
 //       --gripper sim --calibration edge_fw/app/config/sim_camera.json --frames 40
 //
+// Schemes: latent, jpeg, raw (over the link), local (the detector on this board: no link), auto
+// (AUTO picks among every one this build has; local where it has OpenCV DNN and --detector-dir).
+//
 // SIGTERM/SIGINT: the loop stops, the link says BYE (answers in flight are still taken for up
 // to --drain-ms, never acted on), the gripper is stopped (quick stop) and left enabled, exit 0.
 // Exit status: 0 done, 1 usage or configuration error, 2 a run-time failure.
@@ -27,6 +30,8 @@
 
 #include "edgegrasp/edge_fw/app/edge_loop.hpp"
 #include "edgegrasp/edge_fw/app/frame_encoder.hpp"
+#include "edgegrasp/edge_fw/app/gripper_runner.hpp"
+#include "edgegrasp/edge_fw/app/local_detector.hpp"
 #include "edgegrasp/edge_fw/calib/calibration_json.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
@@ -62,6 +67,7 @@ struct Options {
   std::string tls_keylog;  // empty: no key log
   bool insecure = false;
   std::string models = "models/codec";
+  std::string detector_dir = "models/detector";  // LOCAL: backbone_rpn.onnx, roi_head.onnx
   int point = 1;
   std::string scheme = "auto";
   std::vector<int> jpeg_qualities{75};
@@ -257,6 +263,20 @@ int run(const Options& o) {
                      std::chrono::milliseconds(20)});
     encoders.push_back(app::make_raw_encoder(o.height, o.width));
   }
+  std::unique_ptr<app::LocalDetector> local;
+  if ((all && app::have_local()) || o.scheme == "local") {
+    local = app::make_local_detector(o.detector_dir, o.height, o.width, static_cast<int>(o.threads),
+                                     error);
+    if (!local && o.scheme == "local") throw std::runtime_error(error);
+    if (local) {
+      // The detector on the captured image: the original image's accuracy.
+      specs.push_back({local->name(), offload::Scheme::kLocal, original, 0.0,
+                       std::chrono::milliseconds(300), std::chrono::milliseconds(0)});
+      encoders.push_back(nullptr);
+    } else {
+      std::fprintf(log, "{\"event\":\"local_unavailable\",\"why\":\"%s\"}\n", error.c_str());
+    }
+  }
   if (encoders.empty()) throw std::runtime_error("unknown scheme '" + o.scheme + "'");
   offload::SelectorConfig sc;
   sc.accuracy_margin = o.accuracy_margin;
@@ -273,6 +293,8 @@ int run(const Options& o) {
   }
   auto rig = open_gripper(o, clock, log);
 
+  const bool networked =
+      std::any_of(encoders.begin(), encoders.end(), [](const auto& e) { return e != nullptr; });
   elink::LinkOptions lo;
   lo.host = o.host;
   lo.port = o.port;
@@ -286,7 +308,9 @@ int run(const Options& o) {
   }
   lo.hello.device_id = o.device;
   // HELLO offers exactly the schemes the configured encoders put on the wire.
-  for (const auto& e : encoders) lo.hello.schemes |= proto::scheme_bit(e->scheme());
+  for (const auto& e : encoders) {
+    if (e) lo.hello.schemes |= proto::scheme_bit(e->scheme());
+  }
   if ((lo.hello.schemes & proto::scheme_bit(proto::Scheme::kLatent)) != 0U) {
     lo.hello.model_id = edgegrasp::edge_fw::codec::wire_model_id(model);
     lo.hello.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
@@ -294,7 +318,9 @@ int run(const Options& o) {
   }
   // A burst is sent whole: the link must not drop its older frames as superseded.
   lo.max_queued_frames = std::max<std::size_t>(lo.max_queued_frames, o.burst);
-  elink::RobotLink robot_link(lo);
+  // LOCAL alone needs no server: no link is opened.
+  std::optional<elink::RobotLink> robot_link;
+  if (networked) robot_link.emplace(lo);
 
   app::LoopConfig lc;
   lc.depth = o.depth;
@@ -314,35 +340,40 @@ int run(const Options& o) {
   lc.grasp.image_height = o.height;
   lc.clearance_mm = o.clearance_mm;
   lc.execute = !o.dry_run;
+  // The driver (and the in-process emulator) is polled on its own thread every 2 ms, whatever
+  // the loop's thread is doing.
+  std::optional<app::GripperRunner> runner;
   app::GripperPort port;
   if (rig.driver) {
-    port.gripper = rig.driver.get();
-    port.poll = [&rig](hal::TimePoint now) {
-      if (rig.emulator) rig.emulator->step(now);
-      rig.driver->poll(now);
-      if (rig.emulator) rig.emulator->step(now);
-    };
+    runner.emplace(
+        *rig.driver,
+        [&rig](hal::TimePoint now) {
+          if (rig.emulator) rig.emulator->step(now);
+          rig.driver->poll(now);
+          if (rig.emulator) rig.emulator->step(now);
+        },
+        clock);
+    port.gripper = &*runner;
   }
-  app::EdgeLoop loop(lc, *camera, std::move(encoders), std::move(*selector), robot_link, port,
-                     at_size.value(), log, arm);
+  app::EdgeLoop loop(lc, *camera, std::move(encoders), std::move(local), std::move(*selector),
+                     robot_link ? &*robot_link : nullptr, port, at_size.value(), log, arm);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   const auto totals = loop.run(g_stop);
 
   // Shutdown: BYE (the server drains), then a quick stop leaves the jaws where they are.
-  robot_link.close(std::chrono::milliseconds(o.drain_ms));
-  if (rig.driver) {
-    rig.driver->stop();
-    for (int i = 0; i < 20; ++i) {  // let the stop frame and its answer pass (~20 ms)
-      port.poll(clock.now());
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    }
+  if (robot_link) robot_link->close(std::chrono::milliseconds(o.drain_ms));
+  if (runner) {
+    runner->stop();
+    // Let the stop frame and its answer pass (the runner keeps polling), then stop polling.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    runner.reset();
   }
-  const auto st = robot_link.stats();
+  const auto st = robot_link ? robot_link->stats() : elink::LinkStats{};
   std::fprintf(log,
                "{\"event\":\"summary\",\"captured\":%llu,\"sent\":%llu,\"answered\":%llu,"
                "\"executed\":%llu,\"refused\":%llu,\"dropped\":%llu,\"timed_out\":%llu,"
-               "\"camera_errors\":%llu,\"encode_errors\":%llu,\"connects\":%llu,"
+               "\"local\":%llu,\"camera_errors\":%llu,\"encode_errors\":%llu,\"connects\":%llu,"
                "\"stale_answers\":%llu,\"signal\":%s}\n",
                static_cast<unsigned long long>(totals.captured),
                static_cast<unsigned long long>(totals.sent),
@@ -351,6 +382,7 @@ int run(const Options& o) {
                static_cast<unsigned long long>(totals.refused),
                static_cast<unsigned long long>(totals.dropped),
                static_cast<unsigned long long>(totals.timed_out),
+               static_cast<unsigned long long>(totals.local),
                static_cast<unsigned long long>(totals.camera_errors),
                static_cast<unsigned long long>(totals.encode_errors),
                static_cast<unsigned long long>(st.connects),
@@ -383,7 +415,12 @@ int main(int argc, char** argv) {
   cli.add_option("--models", o.models, "folder of encoder_N.egm")->capture_default_str();
   cli.add_option("--point", o.point, "codec operating point (HELLO names one)")
       ->capture_default_str();
-  cli.add_option("--scheme", o.scheme, "auto, latent, jpeg, raw")->capture_default_str();
+  cli.add_option("--scheme", o.scheme, "auto, latent, jpeg, raw, local")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "latent", "jpeg", "raw", "local"}));
+  cli.add_option("--detector-dir", o.detector_dir,
+                 "LOCAL: folder with backbone_rpn.onnx, roi_head.onnx, detector.cfg")
+      ->capture_default_str();
   cli.add_option("--jpeg-quality", o.jpeg_qualities, "JPEG qualities AUTO may use")
       ->capture_default_str();
   cli.add_option("--jpeg-accuracy", o.jpeg_accuracy,

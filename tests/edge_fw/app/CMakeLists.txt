@@ -1,2 +1,13 @@
 edgegrasp_add_test(edge_app_grasp_selector_test PREFIX app. SOURCES grasp_selector_test.cpp
                    LIBS edgegrasp::edge_app)
+edgegrasp_add_test(edge_app_gripper_runner_test PREFIX app. SOURCES gripper_runner_test.cpp
+                   LIBS edgegrasp::edge_app edgegrasp::hal_canopen edgegrasp::hal_sim
+                        edgegrasp::hal_gripper_emu)
+# LOCAL: where this build has it (detect/ and OpenCV DNN), checked against the server's detector.
+if(TARGET edgegrasp::detect AND TARGET edgegrasp::server_infer AND TARGET edgegrasp::scenes)
+  edgegrasp_add_test(edge_app_local_detector_test PREFIX app. SOURCES local_detector_test.cpp
+                     LIBS edgegrasp::edge_app edgegrasp::server_infer edgegrasp::detect
+                          edgegrasp::scenes)
+  target_compile_definitions(edge_app_local_detector_test PRIVATE
+    EDGEGRASP_MODEL_DIR="${PROJECT_SOURCE_DIR}/models/detector")
+endif()

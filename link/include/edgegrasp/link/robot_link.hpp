@@ -51,13 +51,14 @@ using FrameId = std::uint64_t;  // assigned by send(), increasing over the link'
 
 struct LinkEvent {
   enum class Kind : std::uint8_t {
-    kConnected,     // HELLO_ACK accepted; `ack`, new `epoch`
-    kDisconnected,  // the connection ended; `detail` says why; a reconnect is scheduled
-    kWritten,       // a frame left for the socket: `bytes`, `write_time`, `tcp`
-    kDropped,       // a frame was never written (superseded, or its connection ended)
-    kGrasps,        // the server answered a frame: `grasps`
-    kRtt,           // a PONG came back: `rtt`, `tcp`
-    kServerError,   // the server sent ERROR (then it closes): `detail`
+    kConnected,      // HELLO_ACK accepted; `ack`, new `epoch`
+    kDisconnected,   // the connection ended; `detail` says why; a reconnect is scheduled
+    kWritten,        // a frame left for the socket: `bytes`, `write_time`, `tcp`
+    kDropped,        // a frame was never written (superseded, or its connection ended)
+    kGrasps,         // the server answered a frame: `grasps`
+    kRtt,            // a PONG came back: `rtt`, `tcp`
+    kServerError,    // the server sent ERROR (then it closes): `detail`
+    kConnectFailed,  // an attempt ended before HELLO_ACK: `detail` says why, `retry_in` when next
   };
   Kind kind = Kind::kConnected;
   std::uint64_t epoch = 0;
@@ -70,7 +71,9 @@ struct LinkEvent {
   Clock::duration write_time{};  // kWritten: handed to the stream -> write completed
   Clock::duration rtt{};         // kRtt
   std::optional<TcpInfo> tcp;    // kWritten, kRtt
-  std::string detail;            // kDisconnected, kDropped, kServerError
+  std::string detail;            // kDisconnected, kDropped, kServerError, kConnectFailed
+  std::uint32_t attempt = 0;     // kConnectFailed: failed attempts in a row (1, 2, ...)
+  Clock::duration retry_in{};    // kConnectFailed: the back-off before the next attempt
 };
 
 struct LinkStats {

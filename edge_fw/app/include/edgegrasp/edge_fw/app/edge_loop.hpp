@@ -3,6 +3,10 @@
 // selector -> calibration (pixels to mm) -> gripper, plus one JSON log line per frame and one
 // arm-controller message per executed grasp.
 //
+// LOCAL (when AUTO or the configuration picks it) runs the detector on this thread instead: no
+// bytes leave, the answer is the local detector's, and it needs no link (AUTO falls back to it
+// while the link is down).
+//
 // Overlap: up to `depth` frames are in flight at once. While the link's I/O thread carries frame n
 // and waits for its answer, this thread captures and encodes frame n+1, so the network wait and
 // the edge compute overlap. Latest frame wins: the link drops a frame still waiting for the socket
@@ -19,6 +23,7 @@
 
 #include "edgegrasp/edge_fw/app/frame_encoder.hpp"
 #include "edgegrasp/edge_fw/app/grasp_selector.hpp"
+#include "edgegrasp/edge_fw/app/local_detector.hpp"
 #include "edgegrasp/edge_fw/calib/calibration.hpp"
 #include "edgegrasp/edge_fw/calib/grasp_pose.hpp"
 #include "edgegrasp/edge_fw/offload/selector.hpp"
@@ -42,8 +47,10 @@ struct LoopConfig {
   bool execute = true;  // false: decide and log, never command the gripper
 };
 
-// What the loop drives the gripper through: the hal::Gripper, and the poll that runs its driver
-// (and an in-process emulator) — called every iteration, at least every few milliseconds.
+// What the loop drives the gripper through: the hal::Gripper, and optionally a poll that runs its
+// driver on the loop's thread every iteration. The application gives a GripperRunner (the driver
+// polled on its own thread, gripper_runner.hpp) and no poll: a long encode or LOCAL detection
+// then never delays the driver's supervision.
 struct GripperPort {
   hal::Gripper* gripper = nullptr;  // nullptr: no gripper (dry run)
   std::function<void(hal::TimePoint)> poll;
@@ -53,15 +60,19 @@ struct LoopTotals {
   std::uint64_t captured = 0, sent = 0, answered = 0, dropped = 0, timed_out = 0;
   std::uint64_t executed = 0, refused = 0, camera_errors = 0, encode_errors = 0;
   std::uint64_t stale_after_reconnect = 0;
+  std::uint64_t local = 0;  // frames detected on the device (LOCAL)
 };
 
 class EdgeLoop {
  public:
-  // `encoders[i]` serves offload option i. Everything referenced must outlive the loop.
+  // `encoders[i]` serves offload option i; the option of scheme LOCAL has no encoder (nullptr)
+  // and is served by `local`, which is nullptr when no option is LOCAL. `link` is nullptr when
+  // every option is LOCAL. Everything referenced must outlive the loop.
   EdgeLoop(LoopConfig config, hal::Camera& camera,
-           std::vector<std::unique_ptr<FrameEncoder>> encoders, offload::Selector selector,
-           link::RobotLink& link, GripperPort gripper, const calib::Calibration& calibration,
-           std::FILE* log, std::FILE* arm_messages);
+           std::vector<std::unique_ptr<FrameEncoder>> encoders,
+           std::unique_ptr<LocalDetector> local, offload::Selector selector, link::RobotLink* link,
+           GripperPort gripper, const calib::Calibration& calibration, std::FILE* log,
+           std::FILE* arm_messages);
 
   // Runs until `stop` is set, the camera ends, or max_frames are done. Returns the totals.
   LoopTotals run(const std::atomic<bool>& stop);
@@ -79,7 +90,9 @@ class EdgeLoop {
     bool written = false;
   };
 
+  bool linked() const { return link_ != nullptr && link_->connected(); }
   bool capture_and_send();
+  bool detect_locally(InFlight& f, std::chrono::steady_clock::time_point start);
   void on_event(const link::LinkEvent& e);
   void on_answer(InFlight& f, const link::LinkEvent& e);
   void log_frame(const InFlight& f, const char* outcome, const link::LinkEvent* answer,
@@ -89,8 +102,10 @@ class EdgeLoop {
   LoopConfig config_;
   hal::Camera& camera_;
   std::vector<std::unique_ptr<FrameEncoder>> encoders_;
+  std::unique_ptr<LocalDetector> local_;
+  link::LinkEvent local_answer_;  // reused: LOCAL's answer, shaped like the server's
   offload::Selector selector_;
-  link::RobotLink& link_;
+  link::RobotLink* link_;
   GripperPort gripper_;
   const calib::Calibration& calibration_;
   std::FILE* log_;

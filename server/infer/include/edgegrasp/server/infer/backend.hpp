@@ -1,7 +1,7 @@
 #pragma once
 // The inference backend interface: runs the server's three graphs. Implementations: LibTorch
 // (TorchScript) and OpenCV DNN (ONNX). The C++ post-processing between the detector's two graphs
-// lives in server/detect and is backend-independent.
+// lives in detect/ and is backend-independent.
 #include <memory>
 #include <span>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// Image batch -> grasps. The two-stage detector (backbone+RPN graph, server/detect's proposals
+// Image batch -> grasps. The two-stage detector (backbone+RPN graph, detect/'s proposals
 // and ROI Align, ROI head graph, grasp decoding) implements it; tests may use simpler ones.
 #include <vector>
 

@@ -1,12 +1,7 @@
 #pragma once
-// The grasp detector of models/detector: backbone+RPN graph -> proposals (server/detect) ->
-// ROI Align (server/detect) -> ROI head graph -> grasp decoding (server/detect), on any Backend.
-//
-// Graph I/O (models/detector, training/detector/export.py):
-//   backbone: image [N, 3, H, W] RGB in [0, 1] -> features [N, C, h, w],
-//             rpn_logits [N, A, h, w], rpn_deltas [N, 4A, h, w]
-//   roi_head: pooled [R, C, roi, roi] -> cls_logits [R, classes], bbox_deltas [R, 4 classes]
-#include "edgegrasp/server/detect/params.hpp"
+// The grasp detector of models/detector on one of the server's backends: detect/two_stage.hpp
+// (the graphs' I/O and the C++ half between them) with both graphs run by `backend`.
+#include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/grasp_detector.hpp"
 

@@ -1,0 +1,146 @@
+#include "edgegrasp/edge_fw/app/local_detector.hpp"
+
+#if EDGEGRASP_EDGE_APP_HAVE_LOCAL
+#include <opencv2/core.hpp>
+#include <opencv2/dnn.hpp>
+
+#include <filesystem>
+#include <stdexcept>
+
+#include "edgegrasp/detect/params.hpp"
+#include "edgegrasp/detect/two_stage.hpp"
+#endif
+
+namespace edgegrasp::edge_fw::app {
+
+#if EDGEGRASP_EDGE_APP_HAVE_LOCAL
+namespace {
+
+using detect::Tensor;
+
+// One ONNX graph on OpenCV DNN: inputs by name, outputs in the exported order.
+class OnnxGraph {
+ public:
+  OnnxGraph(const std::filesystem::path& path, std::string input, std::vector<std::string> outputs)
+      : net_(cv::dnn::readNetFromONNX(path.string())),
+        input_(std::move(input)),
+        outputs_(std::move(outputs)) {
+    net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
+    net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  }
+
+  std::vector<Tensor> run(const Tensor& in) {
+    std::vector<int> dims(in.shape.begin(), in.shape.end());
+    // A header over the caller's data: setInput copies nothing.
+    const cv::Mat blob(static_cast<int>(dims.size()), dims.data(), CV_32F,
+                       const_cast<float*>(in.data.data()));
+    net_.setInput(blob, input_);
+    std::vector<cv::Mat> outs;
+    net_.forward(outs, outputs_);
+    std::vector<Tensor> result(outs.size());
+    for (std::size_t k = 0; k < outs.size(); ++k) {
+      const cv::Mat dense = outs[k].isContinuous() ? outs[k] : outs[k].clone();
+      for (int d = 0; d < dense.dims; ++d) result[k].shape.push_back(dense.size[d]);
+      const auto* p = dense.ptr<float>();
+      result[k].data.assign(p, p + dense.total());
+    }
+    return result;
+  }
+
+ private:
+  cv::dnn::Net net_;
+  std::string input_;
+  std::vector<std::string> outputs_;
+};
+
+class OpenCvLocalDetector final : public LocalDetector, private detect::StageGraphs {
+ public:
+  OpenCvLocalDetector(const std::filesystem::path& dir, detect::DetectorParams params)
+      : params_(std::move(params)),
+        backbone_(dir / "backbone_rpn.onnx", "image", {"features", "rpn_logits", "rpn_deltas"}),
+        head_(dir / "roi_head.onnx", "pooled", {"cls_logits", "bbox_deltas"}),
+        image_({1, 3, params_.input_height, params_.input_width}) {}
+
+  const std::string& name() const override { return name_; }
+
+  bool detect(std::span<const std::uint8_t> rgb, std::vector<protocol::Grasp>& out,
+              std::string& error) override {
+    const auto plane = static_cast<std::size_t>(params_.input_height) *
+                       static_cast<std::size_t>(params_.input_width);
+    if (rgb.size() != 3 * plane) {
+      error = "local: image of " + std::to_string(rgb.size()) + " bytes, expected " +
+              std::to_string(3 * plane);
+      return false;
+    }
+    // uint8 RGB interleaved (HWC) -> float NCHW in [0, 1], the graphs' input.
+    for (std::size_t c = 0; c < 3; ++c) {
+      for (std::size_t i = 0; i < plane; ++i) {
+        image_.data[c * plane + i] = static_cast<float>(rgb[3 * i + c]) * (1.0F / 255.0F);
+      }
+    }
+    try {
+      auto lists = detect::detect_two_stage(*this, params_, image_);
+      out = std::move(lists.at(0));
+      return true;
+    } catch (const cv::Exception& e) {
+      error = std::string("local: opencv: ") + e.what();
+    } catch (const std::exception& e) {
+      error = std::string("local: ") + e.what();
+    }
+    return false;
+  }
+
+ private:
+  std::vector<Tensor> backbone(const Tensor& images) override { return backbone_.run(images); }
+  std::vector<Tensor> roi_head(const Tensor& pooled) override { return head_.run(pooled); }
+
+  std::string name_ = "local";
+  detect::DetectorParams params_;
+  OnnxGraph backbone_, head_;
+  Tensor image_;
+};
+
+}  // namespace
+
+std::unique_ptr<LocalDetector> make_local_detector(const std::string& model_dir,
+                                                   std::int32_t height, std::int32_t width,
+                                                   int threads, std::string& error) {
+  const std::filesystem::path dir(model_dir);
+  try {
+    auto params = detect::load_params(dir / "detector.cfg");
+    if (params.input_height != height || params.input_width != width) {
+      error = "local: the detector in " + model_dir + " is for " +
+              std::to_string(params.input_width) + "x" + std::to_string(params.input_height) +
+              ", the loop runs " + std::to_string(width) + "x" + std::to_string(height);
+      return nullptr;
+    }
+    if (threads > 0) cv::setNumThreads(threads);
+    return std::make_unique<OpenCvLocalDetector>(dir, std::move(params));
+  } catch (const cv::Exception& e) {
+    error = "local: cannot load the detector graphs in " + model_dir + ": " + e.what();
+  } catch (const std::exception& e) {
+    error = "local: " + model_dir + ": " + e.what();
+  }
+  return nullptr;
+}
+
+bool have_local() noexcept {
+  return true;
+}
+
+#else
+
+std::unique_ptr<LocalDetector> make_local_detector(const std::string& /*model_dir*/,
+                                                   std::int32_t /*height*/, std::int32_t /*width*/,
+                                                   int /*threads*/, std::string& error) {
+  error = "local: this build has no OpenCV DNN (the LOCAL scheme needs it)";
+  return nullptr;
+}
+
+bool have_local() noexcept {
+  return false;
+}
+
+#endif
+
+}  // namespace edgegrasp::edge_fw::app
