@@ -8,6 +8,9 @@
 Latency of a burst: from the first frame's capture to the last frame's answer, on the edge's
 monotonic clock (t_capture_us, t_log_us); a burst of 1 is one frame's capture-to-grasp time. A
 frame that was lost or timed out counts as a burst that never completed (reported, not averaged).
+Warm-up: the bursts holding any of a run's first --warmup frames (camera_seq < warmup) are left
+out of every scheme's percentiles alike: AUTO starts each run from its priors and needs about a
+second of frames to measure the link, a fixed scheme needs none, and a robot runs for hours.
 Accuracy: image-wise top-1 of the server's best grasp against the scene's ground truth (the
 rectangle metric of training/detector/metric.py).
 """
@@ -81,13 +84,15 @@ def load_truths(scenes: pathlib.Path) -> list[list]:
     return truths
 
 
-def summarise(log: list[dict], truths: list) -> dict:
+def summarise(log: list[dict], truths: list, warmup: int = 0) -> dict:
     fs = frames(log)
     bursts = collections.defaultdict(list)
     for f in fs:
         bursts[f.get("burst", 0)].append(f)
     lat, incomplete = [], 0
     for members in bursts.values():
+        if any(m["camera_seq"] < warmup for m in members):
+            continue
         if not all("seq" in m for m in members):
             incomplete += 1
             continue
@@ -126,7 +131,7 @@ def cmd_report(a) -> None:
         m = RUN.fullmatch(p.name)
         if not m:
             continue
-        s = summarise(read_log(p), truths)
+        s = summarise(read_log(p), truths, a.warmup)
         rows.append({"rate_mbit": float(m["rate"]), "scheme": m["scheme"], "burst": int(m["burst"]), **s})
     rows.sort(key=lambda r: (r["burst"], r["scheme"], r["rate_mbit"]))
     with open(out / "results.csv", "w", newline="") as f:
@@ -248,6 +253,7 @@ def main() -> None:
     r = sub.add_parser("report")
     r.add_argument("out")
     r.add_argument("--scenes", required=True)
+    r.add_argument("--warmup", type=int, default=0, help="first frames of each run left out")
     a = p.parse_args()
     {"quota": cmd_quota, "quota-check": cmd_quota_check, "report": cmd_report}[a.cmd](a)
 

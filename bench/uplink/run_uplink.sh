@@ -15,8 +15,10 @@
 # while streaming to measure how fast AUTO follows.
 #
 # Environment: RATES (Mbit/s, default "1 2 5 10 20 50 100"), SCHEMES (default "raw jpeg:90
-# jpeg:50 latent:0 latent:1 latent:2 latent:3 auto"), BURSTS ("1 4 10"), FRAMES (20), A72_GMACS
-# (12, MAC/s of one Cortex-A72 core in G), AUTO_POINT (codec point AUTO may use, 1).
+# jpeg:50 latent:0 latent:1 latent:2 latent:3 local auto"; local = the detector on the edge),
+# BURSTS ("1 4 10"), FRAMES (50 a run), WARMUP (10: a run's first frames, left out of every
+# scheme's percentiles alike; AUTO starts each run from its priors), A72_GMACS (12, MAC/s of one
+# Cortex-A72 core in G), AUTO_POINT (codec point AUTO may use, 1).
 set -euo pipefail
 [ "$(id -u)" -eq 0 ] || { echo "run_uplink: needs root (ip netns, tc, cgroups)" >&2; exit 1; }
 [ $# -ge 1 ] || { echo "usage: $0 <release-build-dir> [out-dir]" >&2; exit 1; }
@@ -24,9 +26,10 @@ ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=$(cd "$1" && pwd)
 OUT=$(mkdir -p "${2:-$ROOT/build/uplink}" && cd "${2:-$ROOT/build/uplink}" && pwd)
 RATES=${RATES:-"1 2 5 10 20 50 100"}
-SCHEMES=${SCHEMES:-"raw jpeg:90 jpeg:50 latent:0 latent:1 latent:2 latent:3 auto"}
+SCHEMES=${SCHEMES:-"raw jpeg:90 jpeg:50 latent:0 latent:1 latent:2 latent:3 local auto"}
 BURSTS=${BURSTS:-"1 4 10"}
-FRAMES=${FRAMES:-20}
+FRAMES=${FRAMES:-50}
+WARMUP=${WARMUP:-10}
 A72_GMACS=${A72_GMACS:-12}
 AUTO_POINT=${AUTO_POINT:-1}
 EDGE=$BUILD/edge_fw/app/edgegrasp-edge
@@ -128,7 +131,9 @@ for r in $RATES; do
         raw) args=(--scheme raw) ;;
         jpeg:*) args=(--scheme jpeg --jpeg-quality "${s#jpeg:}") ;;
         latent:*) args=(--scheme latent --point "${s#latent:}") ;;
-        auto) args=(--scheme auto --point "$AUTO_POINT" --jpeg-quality 90 --jpeg-quality 50) ;;
+        local) args=(--scheme local --detector-dir "$ROOT/models/detector") ;;
+        auto) args=(--scheme auto --point "$AUTO_POINT" --jpeg-quality 90 --jpeg-quality 50
+                    --detector-dir "$ROOT/models/detector") ;;
       esac
       log=$OUT/runs/r${r}_${s/:/}_b${b}.jsonl
       echo "uplink: ${r} Mbit/s, $s, burst $b"
@@ -150,4 +155,4 @@ sleep 10
 kill -TERM "$edge_pid"
 wait "$edge_pid" || true
 
-"$PY" "$ROOT/bench/uplink/report.py" report "$OUT" --scenes "$SCENES/cornell"
+"$PY" "$ROOT/bench/uplink/report.py" report "$OUT" --scenes "$SCENES/cornell" --warmup "$WARMUP"

@@ -3,6 +3,10 @@
 // TLS 1.3 and the shipped models. The edge's JSON log lines are the observable behaviour.
 #include <gtest/gtest.h>
 
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -97,7 +101,53 @@ std::vector<json> events(const std::vector<json>& lines, const std::string& kind
   return out;
 }
 
+// A loopback port nothing listens on (bound, read back, closed).
+std::uint16_t closed_port() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof a;
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len) != 0) {
+    throw std::runtime_error("closed_port: no socket");
+  }
+  ::close(fd);
+  return ntohs(a.sin_port);
+}
+
 }  // namespace
+
+// Given no server at all, when the edge runs AUTO, then every connection attempt is logged as
+// failed with its reason and back-off, AUTO runs each frame on the device (LOCAL: no bytes sent),
+// grasps are executed on the gripper, and the edge exits 0.
+TEST(EdgeLoopE2E, NoServer_AutoRunsLocalAndLogsConnectFailures) {
+  EdgeProcess edge(closed_port(), "local",
+                   {"--scheme", "auto", "--frames", "10", "--objects", "1-3", "--fps", "4",
+                    "--detector-dir", kSrc + "/models/detector", "--max-age-ms", "60000"});
+  ASSERT_EQ(edge.wait(120s), 0) << edge.stderr_text();
+  const auto lines = edge.lines();
+  const auto failed = events(lines, "connect_failed");
+  ASSERT_GE(failed.size(), 1U) << "a robot that cannot reach its server says so";
+  EXPECT_EQ(failed[0].at("attempt").get<int>(), 1);
+  EXPECT_GT(failed[0].at("retry_in_ms").get<int>(), 0);
+  EXPECT_NE(failed[0].at("why").get<std::string>().find("refused"), std::string::npos)
+      << failed[0].dump();
+  const auto frames = events(lines, "frame");
+  ASSERT_EQ(frames.size(), 10U);
+  int executed = 0;
+  for (const auto& f : frames) {
+    EXPECT_EQ(f.at("scheme"), "LOCAL") << f.dump();
+    EXPECT_EQ(f.at("wire_bytes").get<int>(), 0) << f.dump();
+    EXPECT_FALSE(f.at("decision").at("link_up").get<bool>()) << f.dump();
+    if (f.at("outcome") == "executed") ++executed;
+  }
+  EXPECT_GE(executed, 5);
+  const auto summary = events(lines, "summary");
+  ASSERT_EQ(summary.size(), 1U);
+  EXPECT_EQ(summary[0].at("local").get<int>(), 10);
+  EXPECT_EQ(summary[0].at("connects").get<int>(), 0);
+}
 
 // Given the server and the edge with AUTO, when the edge runs 12 frames of synthetic scenes, then
 // every frame is answered, grasps are executed on the CANopen gripper with openings inside its
@@ -118,7 +168,12 @@ TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
     EXPECT_TRUE(f.contains("seq")) << f.dump();  // answered
     ASSERT_TRUE(f.contains("decision")) << f.dump();
     EXPECT_TRUE(f.at("decision").contains("options")) << f.dump();
-    EXPECT_GT(f.at("bytes").get<int>(), 0);
+    // LOCAL (the first frames while TLS connects, and AUTO's probes) sends nothing.
+    if (f.at("scheme") == "LOCAL") {
+      EXPECT_EQ(f.at("wire_bytes").get<int>(), 0) << f.dump();
+    } else {
+      EXPECT_GT(f.at("bytes").get<int>(), 0) << f.dump();
+    }
     if (f.at("outcome") == "executed") {
       ++executed;
       const double mm = f.at("grasp").at("opening_mm").get<double>();

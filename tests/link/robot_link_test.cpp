@@ -266,6 +266,34 @@ TEST(RobotLink, Connect_RetriesUntilTheServerAppears) {
   EXPECT_TRUE(wait_for(link, el::LinkEvent::Kind::kGrasps));
 }
 
+// Given no server, then every failed attempt is an event with its reason, its number in the run
+// of failures and the back-off before the next; the numbers restart after a connection worked.
+TEST(RobotLink, ConnectFailed_OneEventPerAttemptWithReasonAndBackoff) {
+  std::uint16_t port = 0;
+  {
+    TinyServer probe;
+    port = probe.port();
+  }
+  el::RobotLink link(options(port));
+  std::vector<el::LinkEvent> failed;
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (failed.size() < 3 && std::chrono::steady_clock::now() < until) {
+    if (auto e = link.next_event(50ms); e && e->kind == el::LinkEvent::Kind::kConnectFailed) {
+      failed.push_back(*e);
+    }
+  }
+  ASSERT_EQ(failed.size(), 3U);
+  for (std::size_t i = 0; i < failed.size(); ++i) {
+    EXPECT_EQ(failed[i].attempt, i + 1);
+    EXPECT_NE(failed[i].detail.find("refused"), std::string::npos) << failed[i].detail;
+    EXPECT_GE(failed[i].retry_in, 10ms);  // equal jitter: at least half of the 20 ms base
+    EXPECT_LE(failed[i].retry_in, 200ms);
+  }
+  TinyServer server(port);
+  ASSERT_TRUE(wait_for(link, el::LinkEvent::Kind::kConnected));
+  EXPECT_EQ(link.stats().connects, 1U);
+}
+
 // Given frames the server holds back, when the connection drops and a new one is made, then the
 // answers the old connection owed are never delivered, and frames on the new one are answered.
 TEST(RobotLink, Reconnect_NoAnswerFromBeforeTheReconnectIsDelivered) {

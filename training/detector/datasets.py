@@ -5,6 +5,10 @@ Cornell (and our synthetic scenes, which use the same layout): any folder tree h
 ``pcdNNNNcobj.txt`` (object id per rectangle) and ``pcdNNNNmask.png``; without them every
 rectangle belongs to object 1 (the real Cornell set has one object per image).
 
+Rendered (training/render): the same layout in chunk folders, plus ``pcdNNNNmeta.json``, written
+last for each view: a view is read only once its meta.json exists, so a set still being rendered
+can be trained on (kind ``render``).
+
 OCID_grasp: ``<root>/data_split/<split>.txt`` lists ``<sequence>,<image>.png``; the image is
 ``<root>/<sequence>/rgb/<image>.png``, its rectangles ``<root>/<sequence>/Annotations/<image>.txt``
 (Cornell text) and the per-object label mask ``<root>/<sequence>/seg_mask_labeled_combi/<image>.png``;
@@ -78,6 +82,20 @@ class CornellDataset(torch.utils.data.Dataset):
                            name=str(img_path.relative_to(self.root)))
 
 
+class RenderedDataset(CornellDataset):
+    """A rendered set's complete views (meta.json present), in name order."""
+
+    def __init__(self, root, scale: float = 1.0):
+        self.root = pathlib.Path(root)
+        if not self.root.is_dir():
+            raise FileNotFoundError(f"rendered set {self.root} does not exist")
+        self.images = sorted(m.with_name(m.name[:-len("meta.json")] + "r.png")
+                             for m in self.root.rglob("pcd*meta.json"))
+        if not self.images:
+            raise FileNotFoundError(f"no complete rendered view under {self.root}")
+        self.scale = scale
+
+
 class OcidGraspDataset(torch.utils.data.Dataset):
     def __init__(self, root, split: str = "training_0", scale: float = 1.0):
         self.root = pathlib.Path(root)
@@ -124,9 +142,11 @@ class OcidGraspDataset(torch.utils.data.Dataset):
 def make_dataset(kind: str, root, split: str = "training_0", scale: float = 1.0):
     if kind in ("cornell", "synthetic"):
         return CornellDataset(root, scale=scale)
+    if kind == "render":
+        return RenderedDataset(root, scale=scale)
     if kind == "ocid":
         return OcidGraspDataset(root, split=split, scale=scale)
-    raise ValueError(f"unknown dataset kind {kind!r} (cornell, synthetic, ocid)")
+    raise ValueError(f"unknown dataset kind {kind!r} (cornell, synthetic, render, ocid)")
 
 
 def flip_sample(sample: GraspSample, horizontal: bool) -> GraspSample:

@@ -4,9 +4,15 @@
       training.detector.train --steps 20000 --resume > training/runs/detector.log 2>&1 &
 
 Data: the synthetic sets (made by edgegrasp-scenes at fixed seeds, synthetic.py) unless
---data KIND:PATH is given (KIND = cornell | synthetic | ocid[@split]). Progress goes to stdout;
-checkpoints (weights + optimizer + step + training seconds) and the accuracy history go to
---out (training/checkpoints/detector by default).
+--data KIND:PATH is given (KIND = cornell | synthetic | render | ocid[@split]; `synthetic:NAME`
+with a set name of synthetic.py makes it when missing). Progress goes to stdout; checkpoints
+(weights + optimizer + step + training seconds) and the accuracy history go to --out
+(training/checkpoints/detector by default).
+
+Generalisation (the rendered scenes of training/render): --augment adds photometric augmentation
+(augment.py) to the flips; --init CKPT starts from another run's weights (a fine-tune: fresh
+optimizer and schedule); --rescan-every N re-lists the `render` sets every N steps, so a set that
+is still being rendered joins as its views complete (each rescan's image count is logged).
 """
 from __future__ import annotations
 
@@ -24,6 +30,7 @@ import torch
 from . import grasp as G
 from . import synthetic
 from .config import DetectorConfig
+from .augment import photometric
 from .datasets import flip_sample, make_dataset
 from .evaluate import evaluate
 from .losses import detector_loss
@@ -32,16 +39,31 @@ from .model import GraspDetector
 DEFAULT_OUT = synthetic.REPO / "training" / "checkpoints" / "detector"
 
 
-def parse_data(specs, scale):
+def parse_data(specs, scale, allow_missing_render=False):
+    """KIND[@split][*N]:PATH specs -> data sets; *N repeats a set N times in the mix (a small
+    rendered set weighed against thousands of generated images)."""
     sets = []
     for spec in specs:
         kind, _, path = spec.partition(":")
+        repeat = 1
+        if "*" in kind:
+            kind, n = kind.split("*", 1)
+            repeat = int(n)
         split = "training_0"
         if "@" in kind:
             kind, split = kind.split("@", 1)
         if not path:
             raise SystemExit(f"--data wants KIND:PATH, got {spec!r}")
-        sets.append(make_dataset(kind, path, split=split, scale=scale))
+        if kind == "synthetic" and path in synthetic.SETS:
+            path = synthetic.ensure(path)
+        try:
+            ds = make_dataset(kind, path, split=split, scale=scale)
+        except FileNotFoundError as e:
+            if kind == "render" and allow_missing_render:
+                print(f"{spec}: {e}; joins at a later rescan", flush=True)
+                continue
+            raise
+        sets.extend([ds] * repeat)
     return sets
 
 
@@ -98,6 +120,10 @@ def main(argv=None):
     ap.add_argument("--eval-every", type=int, default=1000)
     ap.add_argument("--eval-images", type=int, default=100, help="per held-out set")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--init", type=pathlib.Path, help="start from this checkpoint's weights")
+    ap.add_argument("--augment", action="store_true", help="photometric augmentation (augment.py)")
+    ap.add_argument("--rescan-every", type=int, default=0,
+                    help="re-list the render sets every N steps (0: never)")
     args = ap.parse_args(argv)
     if args.smoke:
         args.steps, args.batch, args.eval_every, args.log_every = 3, 2, 0, 1
@@ -106,7 +132,7 @@ def main(argv=None):
     random.seed(args.seed)
     gen = torch.Generator().manual_seed(args.seed)
 
-    train_sets = parse_data(args.data, args.scale) if args.data else [
+    train_sets = parse_data(args.data, args.scale, bool(args.rescan_every)) if args.data else [
         make_dataset("synthetic", synthetic.ensure(n)) for n in synthetic.TRAIN_SETS]
     if args.eval_data:
         eval_sets = dict(zip(args.eval_data, parse_data(args.eval_data, args.scale)))
@@ -123,6 +149,11 @@ def main(argv=None):
         model, ck = load_checkpoint(last)
         step, train_seconds, history = ck["step"], ck["train_seconds"], ck.get("history", [])
         print(f"resumed from {last} at step {step} ({train_seconds / 60:.1f} min trained)", flush=True)
+    elif args.init:
+        ck = None
+        model, _ = load_checkpoint(args.init)
+        print(f"initialised from {args.init} ({model.cfg.backbone} width {model.cfg.width})",
+              flush=True)
     else:
         ck = None
         model = GraspDetector(DetectorConfig(backbone=args.backbone, width=args.width))
@@ -138,6 +169,10 @@ def main(argv=None):
     order = []
     t_last = time.time()
     while step < args.steps:
+        if args.rescan_every and args.data and step % args.rescan_every == 0 and step > 0:
+            dataset = torch.utils.data.ConcatDataset(parse_data(args.data, args.scale, True))
+            order = []
+            print(f"rescan at step {step}: {len(dataset)} training images", flush=True)
         warm = min(1.0, (step + 1) / 200)
         lr = args.lr * warm * (0.1 if step >= 0.8 * args.steps else 1.0)
         for group in opt.param_groups:
@@ -147,6 +182,8 @@ def main(argv=None):
         batch = [dataset[order.pop()] for _ in range(args.batch)]
         batch = [flip_sample(s, horizontal=random.random() < 0.5) if random.random() < 0.5 else s
                  for s in batch]
+        if args.augment:
+            batch = [dict(s, image=photometric(s["image"], gen)) for s in batch]
         images = torch.stack([s["image"] for s in batch]).to(args.device)
         targets = [{k: v.to(args.device) for k, v in targets_of(s, cfg).items()} for s in batch]
         t0 = time.time()

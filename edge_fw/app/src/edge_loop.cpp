@@ -114,8 +114,9 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
         now >= next_capture_;
     if (may_send) {
       // A burst is captured back to back; the rate limit paces bursts, not their frames.
+      // Keep the cadence unless more than a period late (then restart it from now).
       if (config_.burst == 0 || burst_left_ == config_.burst) {
-        next_capture_ = std::max(next_capture_ + period, now);
+        next_capture_ = (now > next_capture_ + period ? now : next_capture_) + period;
       }
       if (capture_and_send()) {
         if (burst_left_ > 0) --burst_left_;
@@ -262,7 +263,7 @@ void EdgeLoop::on_event(const link::LinkEvent& e) {
                 "\"attempt\":" + std::to_string(e.attempt) + ",\"retry_in_ms\":" +
                     std::to_string(
                         std::chrono::duration_cast<std::chrono::milliseconds>(e.retry_in).count()) +
-                    ",\"why\":" + quoted(e.detail));
+                    ",\"t_us\":" + std::to_string(to_us(now)) + ",\"why\":" + quoted(e.detail));
       break;
   }
 }
