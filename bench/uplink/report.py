@@ -2,6 +2,8 @@
 
   report.py quota LOG --macs M --gmacs G --quota-us Q    the weak board's CFS period (prints µs)
   report.py quota-check FREE CAPPED --macs M --gmacs G --period-us P   encode times, both ways
+  report.py scale LOG --macs M --gmacs G                 the edge's --compute-scale for the A72
+  report.py scale-check FREE SCALED --macs M --gmacs G --scale S       encode times, both ways
   report.py report OUT --scenes CORNELL_DIR              results.csv, latency.png, scatter.png,
                                                          checks.txt (the AUTO targets)
 
@@ -56,6 +58,20 @@ def cmd_quota(a) -> None:
     target_ms = a.macs / (a.gmacs * 1e9) * 1e3
     share = median_encode_ms(a.log) / target_ms  # of one core
     print(max(a.quota_us, int(round(a.quota_us / share))))
+
+
+def cmd_scale(a) -> None:
+    """The --compute-scale that makes this machine's encoder as slow as the A72 estimate."""
+    target_ms = a.macs / (a.gmacs * 1e9) * 1e3
+    print(f"{max(1.0, target_ms / median_encode_ms(a.log)):.2f}")
+
+
+def cmd_scale_check(a) -> None:
+    target_ms = a.macs / (a.gmacs * 1e9) * 1e3
+    free, scaled = median_encode_ms(a.free), median_encode_ms(a.scaled)
+    print(f"compute scale {a.scale}: encoder median {free:.2f} ms at this machine's speed, "
+          f"{scaled:.2f} ms stretched; Cortex-A72 estimate {target_ms:.1f} ms "
+          f"({a.macs / 1e6:.1f} M MAC at {a.gmacs:g} GMAC/s)")
 
 
 def cmd_quota_check(a) -> None:
@@ -250,12 +266,23 @@ def main() -> None:
     c.add_argument("--macs", type=float, required=True)
     c.add_argument("--gmacs", type=float, required=True)
     c.add_argument("--period-us", type=int, required=True)
+    k = sub.add_parser("scale")
+    k.add_argument("log")
+    k.add_argument("--macs", type=float, required=True)
+    k.add_argument("--gmacs", type=float, required=True)
+    kc = sub.add_parser("scale-check")
+    kc.add_argument("free")
+    kc.add_argument("scaled")
+    kc.add_argument("--macs", type=float, required=True)
+    kc.add_argument("--gmacs", type=float, required=True)
+    kc.add_argument("--scale", required=True)
     r = sub.add_parser("report")
     r.add_argument("out")
     r.add_argument("--scenes", required=True)
     r.add_argument("--warmup", type=int, default=0, help="first frames of each run left out")
     a = p.parse_args()
-    {"quota": cmd_quota, "quota-check": cmd_quota_check, "report": cmd_report}[a.cmd](a)
+    {"quota": cmd_quota, "quota-check": cmd_quota_check, "scale": cmd_scale,
+     "scale-check": cmd_scale_check, "report": cmd_report}[a.cmd](a)
 
 
 if __name__ == "__main__":

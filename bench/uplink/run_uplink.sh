@@ -7,8 +7,8 @@
 # Two network namespaces made here (eg-edge, eg-srv) joined by a veth pair, 10.200.0.1/30 (edge)
 # and 10.200.0.2/30 (server); traffic never leaves them. The edge's egress (the uplink) is shaped
 # with tc tbf at each RATES value; the server's side is not shaped (downlink answers are small).
-# The edge runs in a cgroup (v1 cpu controller) whose CFS quota makes this machine's encoder as
-# slow as a Cortex-A72 by MAC count (the weak board, below). Per rate x scheme x burst the
+# The edge runs as slowly as a Cortex-A72 by the encoder's MAC count (the weak board, below: a
+# CFS quota is measured and found not to slow millisecond jobs, so compute is stretched). Per rate x scheme x burst the
 # edge streams a fixed scene sequence (FRAMES frames, the same for every run) and logs every frame
 # (JSON lines); bench/uplink/report.py turns the logs into results.csv, the latency-vs-bandwidth
 # plot, the accuracy-vs-latency scatter and the AUTO checks, and a last AUTO run changes the rate
@@ -104,11 +104,14 @@ shape() {  # shape <Mbit/s>: tbf on the edge's egress; burst = 10 ms of the rate
   ip netns exec eg-edge tc qdisc replace dev eg-e root tbf rate "${r}mbit" burst "$burst" latency 400ms
 }
 
-# --- the weak board: CFS quota from the encoder's own time --------------------------------------
-# A CFS quota caps CPU per period; it slows a short job down like a slower core only when the
-# period is short against the job, so the quota is the kernel's minimum (1000 us) and the period
-# is stretched: period = 1000 us x (A72 encode time / this machine's), measured unconstrained and
-# then checked under the quota (the measured encode time under it goes into quota.txt).
+# --- the weak board -----------------------------------------------------------------------------
+# First a CFS quota, as asked: 1000 us of CPU per period, the period stretched by the ratio of the
+# A72 estimate to this machine's encode time. It does not slow a job of a few milliseconds: the
+# scheduler enforces bandwidth at its tick, so the 1.7 ms encode runs at full speed inside one
+# period (measured below and written to quota.txt). So the experiment emulates the board by
+# stretching instead: the edge waits (scale - 1) x each encode's and LOCAL detection's own time
+# (--compute-scale), scale = A72 estimate / measured encode time. One factor for every edge job
+# (int8 encoder, libjpeg-turbo, the float detector): this machine's core against an A72 core.
 mkdir -p "$CG"
 echo -1 > "$CG/cpu.cfs_quota_us"
 shape 1000
@@ -120,6 +123,13 @@ echo 1000 > "$CG/cpu.cfs_quota_us"
 edge "$OUT/calibrate_quota.jsonl" --scheme latent --point 1 --frames "$FRAMES" --depth 1 > /dev/null
 "$PY" "$ROOT/bench/uplink/report.py" quota-check "$OUT/calibrate.jsonl" "$OUT/calibrate_quota.jsonl" \
   --macs 321.9e6 --gmacs "$A72_GMACS" --period-us "$PERIOD" | tee "$OUT/quota.txt"
+echo -1 > "$CG/cpu.cfs_quota_us"  # the stretch below is the weak board; no quota on top of it
+SCALE=$("$PY" "$ROOT/bench/uplink/report.py" scale "$OUT/calibrate.jsonl" --macs 321.9e6 \
+  --gmacs "$A72_GMACS")
+edge "$OUT/calibrate_scaled.jsonl" --scheme latent --point 1 --frames "$FRAMES" --depth 1 \
+  --compute-scale "$SCALE" > /dev/null
+"$PY" "$ROOT/bench/uplink/report.py" scale-check "$OUT/calibrate.jsonl" "$OUT/calibrate_scaled.jsonl" \
+  --macs 321.9e6 --gmacs "$A72_GMACS" --scale "$SCALE" | tee -a "$OUT/quota.txt"
 
 # --- the grid ----------------------------------------------------------------------------------
 mkdir -p "$OUT/runs"
@@ -137,7 +147,8 @@ for r in $RATES; do
       esac
       log=$OUT/runs/r${r}_${s/:/}_b${b}.jsonl
       echo "uplink: ${r} Mbit/s, $s, burst $b"
-      edge "$log" "${args[@]}" --burst "$b" --frames "$FRAMES" --max-age-ms 60000 --answer-timeout-ms 120000 > /dev/null ||
+      edge "$log" "${args[@]}" --burst "$b" --frames "$FRAMES" --compute-scale "$SCALE" \
+        --max-age-ms 60000 --answer-timeout-ms 120000 > /dev/null ||
         echo "uplink: run $log failed" >&2
     done
   done
@@ -146,7 +157,7 @@ done
 # --- AUTO under a rate change while streaming --------------------------------------------------
 shape 50
 edge "$OUT/runs/change.jsonl" --scheme auto --point "$AUTO_POINT" --jpeg-quality 90 \
-  --jpeg-quality 50 --fps 10 --frames 0 --max-age-ms 60000 --answer-timeout-ms 120000 --camera-loop > /dev/null &
+  --jpeg-quality 50 --detector-dir "$ROOT/models/detector" --compute-scale "$SCALE" --fps 10 --frames 0 --max-age-ms 60000 --answer-timeout-ms 120000 --camera-loop > /dev/null &
 edge_pid=$!
 sleep 8
 "$PY" -c 'import time; print(time.monotonic_ns() // 1000)' > "$OUT/change_at_us.txt"

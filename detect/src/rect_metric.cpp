@@ -98,6 +98,71 @@ bool image_top1_correct(std::span<const Grasp> grasps, std::span<const GroundTru
   return grasp_correct(*best, truths, m);
 }
 
+bool image_topk_correct(std::span<const Grasp> grasps, std::span<const GroundTruth> truths, int k,
+                        const MetricParams& m) {
+  if (grasps.empty() || truths.empty() || k <= 0) return false;
+  std::vector<const Grasp*> order;
+  order.reserve(grasps.size());
+  for (const Grasp& g : grasps) order.push_back(&g);
+  const auto n = std::min<std::size_t>(static_cast<std::size_t>(k), order.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n), order.end(),
+                    [](const Grasp* a, const Grasp* b) { return a->score > b->score; });
+  return std::any_of(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(n),
+                     [&](const Grasp* g) { return grasp_correct(*g, truths, m); });
+}
+
+std::string_view to_string(Failure f) {
+  switch (f) {
+    case Failure::kNone:
+      return "correct";
+    case Failure::kNoGrasp:
+      return "no grasp";
+    case Failure::kBackground:
+      return "on background";
+    case Failure::kWrongAngle:
+      return "wrong angle";
+    case Failure::kSize:
+      return "size";
+    case Failure::kWrongPosition:
+      return "wrong position";
+  }
+  return "?";
+}
+
+Failure classify_top1(std::span<const Grasp> grasps, std::span<const GroundTruth> truths,
+                      const std::function<bool(float, float)>& on_object, const MetricParams& m) {
+  if (grasps.empty()) return Failure::kNoGrasp;
+  const Grasp& g =
+      *std::max_element(grasps.begin(), grasps.end(),
+                        [](const Grasp& a, const Grasp& b) { return a.score < b.score; });
+  if (grasp_correct(g, truths, m)) return Failure::kNone;
+  const auto inside_grown = [&](const GroundTruth& t) {
+    // g's centre in t's frame, against t's half extents grown by half.
+    const float c = std::cos(t.angle), s = std::sin(t.angle);
+    const float dx = g.cx - t.cx, dy = g.cy - t.cy;
+    const float u = dx * c + dy * s, v = -dx * s + dy * c;
+    return std::abs(u) <= 0.75F * t.width && std::abs(v) <= 0.75F * t.height;
+  };
+  const bool on =
+      on_object ? on_object(g.cx, g.cy) : std::any_of(truths.begin(), truths.end(), inside_grown);
+  if (!on) return Failure::kBackground;
+  const float max_angle = m.max_angle_deg * static_cast<float>(std::numbers::pi / 180.0);
+  for (const GroundTruth& t : truths) {
+    if (rect_jaccard(g.cx, g.cy, g.width, g.height, t.angle, t.cx, t.cy, t.width, t.height,
+                     t.angle) > m.min_jaccard) {
+      return Failure::kWrongAngle;
+    }
+  }
+  for (const GroundTruth& t : truths) {
+    if (angle_distance(g.angle, t.angle) <= max_angle &&
+        rect_jaccard(g.cx, g.cy, t.width, t.height, g.angle, t.cx, t.cy, t.width, t.height,
+                     t.angle) > m.min_jaccard) {
+      return Failure::kSize;
+    }
+  }
+  return Failure::kWrongPosition;
+}
+
 ObjectScore per_object_correct(std::span<const Grasp> grasps, std::span<const GroundTruth> truths,
                                const MetricParams& m) {
   std::map<int, std::vector<GroundTruth>> by_object;

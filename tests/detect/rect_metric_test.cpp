@@ -66,3 +66,40 @@ TEST(RectMetric, PerObject_ScoresEachObjectsBestNearbyGrasp) {
   EXPECT_EQ(s.objects, 2);
   EXPECT_EQ(s.correct, 1);
 }
+
+TEST(RectMetric, ImageTopK_AnyOfTheKBestCounts) {
+  const std::vector<det::GroundTruth> truth{{50, 50, 30, 10, 0.0F, 1}};
+  const std::vector<det::Grasp> grasps{{200, 200, 30, 10, 0.0F, 0.9F, 1},
+                                       {210, 10, 30, 10, 0.0F, 0.8F, 1},
+                                       {50, 50, 30, 10, 0.0F, 0.7F, 1},
+                                       {50, 50, 30, 10, 0.0F, 0.1F, 1}};
+  EXPECT_FALSE(det::image_topk_correct(grasps, truth, 1));
+  EXPECT_FALSE(det::image_topk_correct(grasps, truth, 2));
+  EXPECT_TRUE(det::image_topk_correct(grasps, truth, 3));
+  EXPECT_TRUE(det::image_topk_correct(grasps, truth, 5));  // k beyond the list: all of it
+  EXPECT_FALSE(det::image_topk_correct({}, truth, 5));
+}
+
+// One ground truth, a 40 x 12 grasp at (100, 100), angle 0; each wrong best grasp is put where
+// exactly one thing is off, and the breakdown names that thing.
+TEST(RectMetric, ClassifyTop1_NamesWhatIsWrong) {
+  using F = det::Failure;
+  const std::vector<det::GroundTruth> truth{{100, 100, 40, 12, 0.0F, 1}};
+  const auto one = [](det::Grasp g) { return std::vector<det::Grasp>{g}; };
+  EXPECT_EQ(det::classify_top1({}, truth), F::kNoGrasp);
+  EXPECT_EQ(det::classify_top1(one({100, 100, 40, 12, 0.1F, 0.9F, 1}), truth), F::kNone);
+  // Far from the object (no mask: outside the grown rectangle).
+  EXPECT_EQ(det::classify_top1(one({250, 40, 40, 12, 0.0F, 0.9F, 1}), truth), F::kBackground);
+  // Right place and size, 60 degrees off.
+  EXPECT_EQ(det::classify_top1(one({100, 100, 40, 12, 60 * kDeg, 0.9F, 1}), truth), F::kWrongAngle);
+  // Right place and angle, a 12 px opening with 40 px plates: the size fails the overlap.
+  EXPECT_EQ(det::classify_top1(one({100, 100, 12, 40, 0.0F, 0.9F, 1}), truth), F::kSize);
+  // On the object (inside the grown rectangle), right angle and size, shifted along the plates
+  // so the overlap is too small: the position is wrong.
+  EXPECT_EQ(det::classify_top1(one({100, 109, 40, 12, 0.0F, 0.9F, 1}), truth), F::kWrongPosition);
+  // With an instance mask, "on an object" is the mask's answer.
+  const auto nothing_there = [](float, float) { return false; };
+  EXPECT_EQ(det::classify_top1(one({100, 109, 40, 12, 0.0F, 0.9F, 1}), truth, nothing_there),
+            F::kBackground);
+  EXPECT_EQ(det::to_string(F::kSize), "size");
+}

@@ -163,6 +163,7 @@ bool EdgeLoop::capture_and_send() {
     selector_.set_available(f.decision.option, false);
     return false;
   }
+  stretch(t1);
   f.encode_ms = ms(Clock::now() - t1);
   f.payload_bytes = frame_.data.size();
   const auto id = link_->send(frame_);
@@ -184,6 +185,7 @@ bool EdgeLoop::detect_locally(InFlight& f, std::chrono::steady_clock::time_point
     selector_.set_available(f.decision.option, false);
     return false;
   }
+  stretch(start);
   const auto end = Clock::now();
   f.encode_ms = ms(end - start);
   ++totals_.local;
@@ -196,6 +198,13 @@ bool EdgeLoop::detect_locally(InFlight& f, std::chrono::steady_clock::time_point
   on_answer(f, local_answer_);
   ++finished_;
   return true;
+}
+
+void EdgeLoop::stretch(std::chrono::steady_clock::time_point start) const {
+  if (config_.compute_scale <= 1.0) return;
+  const auto took = Clock::now() - start;
+  std::this_thread::sleep_for(
+      std::chrono::duration_cast<Clock::duration>(took * (config_.compute_scale - 1.0)));
 }
 
 void EdgeLoop::on_event(const link::LinkEvent& e) {

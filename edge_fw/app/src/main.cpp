@@ -96,6 +96,7 @@ struct Options {
   int drain_ms = 1000;
   std::string log = "-", arm_out;
   bool dry_run = false;
+  double compute_scale = 1.0;
 };
 
 std::vector<std::uint8_t> read_file(const std::string& path) {
@@ -340,6 +341,7 @@ int run(const Options& o) {
   lc.grasp.image_height = o.height;
   lc.clearance_mm = o.clearance_mm;
   lc.execute = !o.dry_run;
+  lc.compute_scale = o.compute_scale;
   // The driver (and the in-process emulator) is polled on its own thread every 2 ms, whatever
   // the loop's thread is doing.
   std::optional<app::GripperRunner> runner;
@@ -463,6 +465,11 @@ int main(int argc, char** argv) {
   cli.add_option("--log", o.log, "JSON lines, - = stdout")->capture_default_str();
   cli.add_option("--arm-out", o.arm_out, "write one pose message per executed grasp here");
   cli.add_flag("--dry-run", o.dry_run, "decide and log, never command the gripper");
+  cli.add_option("--compute-scale", o.compute_scale,
+                 "emulate a board this many times slower: encode and LOCAL detection are "
+                 "stretched by waiting (experiments only)")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1000.0));
   CLI11_PARSE(cli, argc, argv);
   if (!o.insecure && (o.ca.empty() || o.cert.empty() || o.key.empty())) {
     std::fprintf(stderr, "edgegrasp-edge: --ca, --cert and --key are required (or --insecure)\n");

@@ -45,6 +45,10 @@ struct LoopConfig {
   double clearance_mm = 5.0;  // added on each jaw to the opening the gripper pre-shapes to
   std::chrono::milliseconds answer_timeout{3000};  // an unanswered frame is given up after this
   bool execute = true;  // false: decide and log, never command the gripper
+  // > 1: a weaker board emulated on this one: after each encode or LOCAL detection the loop's
+  // thread waits (scale - 1) x the time it took, so edge compute takes `scale` times as long
+  // (the shaped-uplink experiment's Cortex-A72; a CFS quota cannot slow millisecond jobs).
+  double compute_scale = 1.0;
 };
 
 // What the loop drives the gripper through: the hal::Gripper, and optionally a poll that runs its
@@ -93,6 +97,7 @@ class EdgeLoop {
   bool linked() const { return link_ != nullptr && link_->connected(); }
   bool capture_and_send();
   bool detect_locally(InFlight& f, std::chrono::steady_clock::time_point start);
+  void stretch(std::chrono::steady_clock::time_point start) const;
   void on_event(const link::LinkEvent& e);
   void on_answer(InFlight& f, const link::LinkEvent& e);
   void log_frame(const InFlight& f, const char* outcome, const link::LinkEvent* answer,
