@@ -4,23 +4,17 @@
 // percentiles (send -> GRASPS received), drops (frames without an answer), protocol errors and
 // the server's peak RSS (VmHWM of --server-pid).
 //
+// Each robot is a link::RobotLink, the robot's own connection library (the edge application and
+// the ROS node use the same): HELLO, sequence matching, PING, latest-frame-wins queueing and BYE
+// are the real robot's, so the load is what a fleet of robots puts on the server. One thread per
+// robot drives its link (256 robots at most).
+//
 //   edgegrasp-loadgen --port P --ca CA --cert-dir DIR --devices robot-1,... --egm E.egm
 //       --latent F.rans --height 240 --width 320 --robots 8 --fps 2 --seconds 30
 // Loopback only: the host must be 127.0.0.1 or ::1.
 #include <fmt/format.h>
-#include <CLI/CLI.hpp>
-#include <boost/asio/co_spawn.hpp>
-#include <boost/asio/connect.hpp>
-#include <boost/asio/detached.hpp>
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/redirect_error.hpp>
-#include <boost/asio/ssl.hpp>
-#include <boost/asio/steady_timer.hpp>
-#include <boost/asio/strand.hpp>
-#include <boost/asio/use_awaitable.hpp>
-#include <boost/asio/write.hpp>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -34,16 +28,11 @@
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "edgegrasp/link/tls.hpp"
-#include "edgegrasp/protocol/encoder.hpp"
-#include "edgegrasp/protocol/parser.hpp"
+#include "edgegrasp/link/robot_link.hpp"
 
-namespace asio = boost::asio;
 namespace ep = edgegrasp::protocol;
 namespace efw = edgegrasp::edge_fw;
-using asio::awaitable;
-using asio::use_awaitable;
-using tcp = asio::ip::tcp;
+namespace el = edgegrasp::link;
 using Clock = std::chrono::steady_clock;
 
 namespace {
@@ -59,7 +48,6 @@ struct Options {
   bool closed_loop = false;
   bool sync = false;
   int server_pid = 0;
-  int io_threads = 1;
   std::string label = "run";
 };
 
@@ -75,151 +63,107 @@ struct Shared {
   ep::Hello hello_template;
   std::vector<std::string> devices;
   Stats stats;
-  Clock::time_point stop_at;
+  Clock::time_point start, stop_at;
 };
 
-// One robot's connection state. The reader and the writer coroutines share it through a
-// shared_ptr, so neither can outlive it; both run on the robot's strand, never at the same time.
-struct Robot {
-  Robot(asio::any_io_executor ex, asio::ssl::context& tls) : stream(ex, tls), wake(ex) {}
-  asio::ssl::stream<tcp::socket> stream;
-  asio::steady_timer wake;
-  ep::Parser parser{ep::Limits{ep::kMaxPayloadCeiling}};
-  std::array<std::uint8_t, 16384> buf{};
-  std::map<std::uint32_t, Clock::time_point> in_flight;
-  std::vector<double> latency_ms;
-  std::uint64_t sent = 0, answered = 0, errors = 0;
-  bool done = false, accepted = false;
-};
-
-// Handles one parsed message; returns false when the connection is over.
-bool on_message(Robot& r, const ep::Message& m) {
-  if (const auto* ack = std::get_if<ep::HelloAck>(&m)) {
-    r.accepted = ack->status == ep::ErrorCode::kOk;
-    if (!r.accepted) ++r.errors;
-    return r.accepted;
-  }
-  if (const auto* g = std::get_if<ep::Grasps>(&m)) {
-    const auto it = r.in_flight.find(g->frame_seq);
-    if (it != r.in_flight.end()) {
-      r.latency_ms.push_back(
-          std::chrono::duration<double, std::milli>(Clock::now() - it->second).count());
-      r.in_flight.erase(r.in_flight.begin(), std::next(it));  // older ones were dropped
-      ++r.answered;
-    }
-    return true;
-  }
-  if (std::holds_alternative<ep::Error>(m)) {
-    ++r.errors;
-    return false;
-  }
-  return !std::holds_alternative<ep::Bye>(m);
-}
-
-awaitable<void> read_loop(std::shared_ptr<Robot> r) {
-  try {
-    while (!r->done) {
-      const auto n = co_await r->stream.async_read_some(asio::buffer(r->buf), use_awaitable);
-      std::span<const std::uint8_t> in(r->buf.data(), n);
-      while (!in.empty() && !r->done) {
-        const auto ev = r->parser.next(in);
-        if (ev.kind == ep::ParseEvent::Kind::kNeedMore) break;
-        if (ev.kind == ep::ParseEvent::Kind::kError) {
-          ++r->errors;
-          r->done = true;
-        } else if (!on_message(*r, r->parser.message().message)) {
-          r->done = true;
-        }
-      }
-      r->wake.cancel();
-    }
-  } catch (const std::exception&) {
-    r->done = true;  // closed by the peer or by the writer at the end of the run
-  }
-}
-
-// Waits on the robot's timer until `until` or until something cancels it.
-awaitable<void> nap(Robot& r, Clock::time_point until) {
-  r.wake.expires_at(until);
-  boost::system::error_code ec;
-  co_await r.wake.async_wait(asio::redirect_error(use_awaitable, ec));
-}
-
-awaitable<void> robot(Shared& s, int index, asio::ssl::context& tls) {
-  auto executor = co_await asio::this_coro::executor;
+// One robot: its link, open or closed loop until stop_at, then BYE once its answers are in.
+void robot(Shared& s, int index) {
   const auto& device = s.devices[static_cast<std::size_t>(index) % s.devices.size()];
-  auto r = std::make_shared<Robot>(executor, tls);
-  try {
-    tcp::resolver resolver(executor);
-    // GCC 12 destroys some temporaries of a co_await full-expression twice: every buffer and
-    // string an awaited operation uses is a named local here.
-    const std::string port = std::to_string(s.o.port);
-    const auto eps = co_await resolver.async_resolve(s.o.host, port, use_awaitable);
-    co_await asio::async_connect(r->stream.next_layer(), eps, use_awaitable);
-    r->stream.next_layer().set_option(tcp::no_delay(true));
-    co_await r->stream.async_handshake(asio::ssl::stream_base::client, use_awaitable);
-    std::uint32_t seq = 0;
-    auto hello = s.hello_template;
-    hello.device_id = device;
-    const ep::Envelope hello_env{++seq, hello};
-    const auto hello_bytes = ep::encode(hello_env);
-    co_await asio::async_write(r->stream, asio::buffer(hello_bytes), use_awaitable);
+  el::LinkOptions lo;
+  lo.host = s.o.host;
+  lo.port = s.o.port;
+  lo.tls = el::TlsFiles{s.o.ca, s.o.cert_dir + "/" + device + ".crt",
+                        s.o.cert_dir + "/" + device + ".key", ""};
+  lo.hello = s.hello_template;
+  lo.hello.device_id = device;
+  lo.jitter_seed = static_cast<std::uint64_t>(index) + 1;
+  el::RobotLink link(lo);
 
-    asio::co_spawn(executor, read_loop(r), [r](const std::exception_ptr&) {
-      r->done = true;
-      r->wake.cancel();
-    });
-    const auto hello_deadline = Clock::now() + std::chrono::seconds(10);
-    while (!r->accepted && !r->done && Clock::now() < hello_deadline)
-      co_await nap(*r, hello_deadline);
-    if (!r->accepted && !r->done) {
-      ++r->errors;  // no HELLO_ACK in time
-      r->done = true;
+  std::map<el::FrameId, Clock::time_point> in_flight;
+  std::vector<double> latency_ms;
+  std::uint64_t sent = 0, answered = 0, errors = 0, connect_failures = 0;
+  bool connected = false, lost = false;
+  const auto handle = [&](const el::LinkEvent& e) {
+    using K = el::LinkEvent::Kind;
+    switch (e.kind) {
+      case K::kConnected:
+        connected = true;
+        break;
+      case K::kConnectFailed:
+        ++connect_failures;
+        fmt::print(stderr, "robot {} ({}): connect failed: {}\n", index, device, e.detail);
+        break;
+      case K::kGrasps:
+        if (const auto it = in_flight.find(e.frame); it != in_flight.end()) {
+          latency_ms.push_back(
+              std::chrono::duration<double, std::milli>(e.at - it->second).count());
+          in_flight.erase(it);
+          ++answered;
+        }
+        break;
+      case K::kDropped:
+        in_flight.erase(e.frame);  // superseded: counted as sent, not answered
+        break;
+      case K::kServerError:
+        ++errors;
+        fmt::print(stderr, "robot {} ({}): server error: {}\n", index, device, e.detail);
+        break;
+      case K::kDisconnected:
+        ++errors;  // a connection lost mid-run is a failure of the run
+        lost = true;
+        in_flight.clear();
+        break;
+      default:
+        break;
     }
+  };
+  const auto hello_deadline = Clock::now() + std::chrono::seconds(10);
+  while (!connected && Clock::now() < hello_deadline) {
+    if (auto e = link.next_event(std::chrono::milliseconds(20))) handle(*e);
+  }
+  if (!connected) {
+    ++connect_failures;  // no HELLO_ACK in time
+  } else {
     const auto period =
         std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / s.o.fps));
     // Robots are not synchronised in the field: robot i starts i/K of a period late (open loop
     // only; --sync starts them all at once, the worst case for latency).
-    auto next = Clock::now();
+    auto next = s.start;
     if (!s.o.closed_loop && !s.o.sync) {
       next += std::chrono::duration_cast<Clock::duration>(period * index / s.o.robots);
-      while (!r->done && Clock::now() < next) co_await nap(*r, next);
     }
-    while (!r->done && Clock::now() < s.stop_at) {
-      if (s.o.closed_loop && !r->in_flight.empty()) {
-        co_await nap(*r, s.stop_at);  // the reader wakes us when the answer arrives
+    while (!s.o.closed_loop && next < Clock::now()) next += period;  // slots before the HELLO_ACK
+    while (!lost && Clock::now() < s.stop_at) {
+      const auto now = Clock::now();
+      const bool due = s.o.closed_loop ? in_flight.empty() : now >= next;
+      if (due) {
+        if (const auto id = link.send(s.frame)) {
+          in_flight[*id] = now;
+          ++sent;
+        }
+        if (!s.o.closed_loop) next += period;
         continue;
       }
-      const auto this_seq = ++seq;
-      r->in_flight[this_seq] = Clock::now();
-      ++r->sent;
-      const auto frame_bytes = ep::encode(ep::Envelope{this_seq, s.frame});
-      co_await asio::async_write(r->stream, asio::buffer(frame_bytes), use_awaitable);
-      if (s.o.closed_loop) continue;
-      next += period;
-      // The reader cancels the timer on every answer: sleep again until the frame is due.
-      while (!r->done && Clock::now() < next) co_await nap(*r, next);
+      const auto wait = s.o.closed_loop
+                            ? std::chrono::milliseconds(50)
+                            : std::max(std::chrono::milliseconds(0),
+                                       std::chrono::duration_cast<std::chrono::milliseconds>(
+                                           std::min(next, s.stop_at) - now));
+      if (auto e = link.next_event(wait)) handle(*e);
     }
-    if (!r->done) {
-      // BYE: the server finishes what it has in flight, answers BYE and closes.
-      const auto bye_bytes = ep::encode(ep::Envelope{++seq, ep::Bye{}});
-      co_await asio::async_write(r->stream, asio::buffer(bye_bytes), use_awaitable);
-      const auto give_up = Clock::now() + std::chrono::seconds(20);
-      while (!r->done && Clock::now() < give_up) co_await nap(*r, give_up);
+    // The answers still owed, then BYE (the server finishes what it has and closes).
+    const auto give_up = Clock::now() + std::chrono::seconds(20);
+    while (!lost && !in_flight.empty() && Clock::now() < give_up) {
+      if (auto e = link.next_event(std::chrono::milliseconds(50))) handle(*e);
     }
-  } catch (const std::exception& e) {
-    const std::lock_guard lock(s.stats.mutex);
-    ++s.stats.connect_failures;
-    fmt::print(stderr, "robot {} ({}): {}\n", index, device, e.what());
   }
-  r->done = true;
-  boost::system::error_code ignored;
-  r->stream.next_layer().close(ignored);  // ends a pending read; the reader holds its own ref
+  link.close(std::chrono::milliseconds(1000));
   const std::lock_guard lock(s.stats.mutex);
-  s.stats.latency_ms.insert(s.stats.latency_ms.end(), r->latency_ms.begin(), r->latency_ms.end());
-  s.stats.sent += r->sent;
-  s.stats.answered += r->answered;
-  s.stats.errors += r->errors;
+  s.stats.latency_ms.insert(s.stats.latency_ms.end(), latency_ms.begin(), latency_ms.end());
+  s.stats.sent += sent;
+  s.stats.answered += answered;
+  s.stats.errors += errors;
+  s.stats.connect_failures += connect_failures;
 }
 
 double percentile(std::vector<double>& v, double p) {
@@ -265,7 +209,6 @@ int main(int argc, char** argv) {
   app.add_flag("--closed-loop", o.closed_loop, "send the next frame when the answer arrives");
   app.add_flag("--sync", o.sync, "open loop: every robot sends at the same instants");
   app.add_option("--server-pid", o.server_pid, "report this process's peak RSS");
-  app.add_option("--io-threads", o.io_threads)->check(CLI::Range(1, 8));
   app.add_option("--label", o.label);
   CLI11_PARSE(app, argc, argv);
 
@@ -303,25 +246,13 @@ int main(int argc, char** argv) {
   s.hello_template.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
   s.hello_template.downsample = model.downsample;
 
-  // One TLS context per device certificate.
-  std::vector<asio::ssl::context> contexts;
-  contexts.reserve(s.devices.size());
-  for (const auto& d : s.devices) {
-    contexts.push_back(edgegrasp::link::make_client_tls_context(
-        {o.ca, o.cert_dir + "/" + d + ".crt", o.cert_dir + "/" + d + ".key", ""}));
-  }
-  asio::io_context io;
-  s.stop_at = Clock::now() +
+  s.start = Clock::now();
+  s.stop_at = s.start +
               std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  const auto t0 = Clock::now();
-  for (int r = 0; r < o.robots; ++r) {
-    const auto d = static_cast<std::size_t>(r) % s.devices.size();
-    // Each robot on its own strand: its reader and writer never run at the same time.
-    asio::co_spawn(asio::make_strand(io), robot(s, r, contexts[d]), asio::detached);
-  }
+  const auto t0 = s.start;
   std::vector<std::thread> threads;
-  for (int i = 1; i < o.io_threads; ++i) threads.emplace_back([&] { io.run(); });
-  io.run();
+  threads.reserve(static_cast<std::size_t>(o.robots));
+  for (int r = 0; r < o.robots; ++r) threads.emplace_back([&s, r] { robot(s, r); });
   for (auto& t : threads) t.join();
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
 

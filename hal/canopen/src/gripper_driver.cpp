@@ -62,11 +62,9 @@ Error GripperDriver::start() {
   const TimePoint now = clock_.now();
   heartbeat_.disarm();
   rpdo_ready_ = false;
-  have_status_ = false;
   fault_ = GripperFault::kNone;
   fault_code_ = 0;
   last_error_ = Error::kNone;
-  stopping_ = false;
   fault_reset_pending_ = false;
 
   using K = ScriptStep::Kind;
@@ -179,7 +177,6 @@ void GripperDriver::handle_frame(const CanFrame& frame, TimePoint now) {
 void GripperDriver::handle_tpdo(uint16_t sw, int32_t position, TimePoint now) {
   statusword_ = sw;
   actual_position_ = position;
-  have_status_ = true;
   const State state = cia402::decode_state(sw);
   if (phase_ == Phase::kOffline || phase_ == Phase::kConfiguring || phase_ == Phase::kFault ||
       phase_ == Phase::kFaultReading) {
@@ -264,7 +261,6 @@ void GripperDriver::step_script(TimePoint now) {
     return;
   }
   rpdo_ready_ = true;
-  last_target_ = actual_position_;
   heartbeat_.arm(now);
   phase_ = Phase::kEnabling;
   phase_deadline_ = now + config_.state_timeout;
@@ -286,7 +282,6 @@ void GripperDriver::step_enabling(TimePoint now) {
       break;
     case State::kOperationEnabled:
       phase_ = Phase::kIdle;
-      stopping_ = false;
       move_target_ = actual_position_;
       return;
     default:
@@ -331,12 +326,10 @@ void GripperDriver::raise(Error error, GripperFault fault, uint16_t code, TimePo
 void GripperDriver::send_rpdo(uint16_t controlword, int32_t target) {
   const std::array<uint32_t, 2> v{controlword, static_cast<uint32_t>(target)};
   last_controlword_ = controlword;
-  last_target_ = target;
   if (!tx_.send(pack_pdo(rpdo_.cob_id(), rpdo_.entries, v))) {
-    error_this_poll_ = Error::kBusError;
-    last_error_ = Error::kBusError;
-    fault_ = GripperFault::kCommunicationLost;
-    phase_ = Phase::kFault;
+    // The one fault path: a bus that refuses the frame is lost communication (no quick stop can
+    // go out on it either), and the heartbeat consumer is disarmed with it.
+    raise(Error::kBusError, GripperFault::kCommunicationLost, 0, clock_.now(), false);
   }
 }
 
@@ -364,8 +357,6 @@ GripperResult GripperDriver::command_move(int32_t target, TimePoint observed_at,
   }
   if (phase_ == Phase::kAwaitAck) send_rpdo(kCwMoveAcked, move_target_);  // bit 4 needs an edge
   move_target_ = target;
-  move_closing_ = closing;
-  move_force_ = force;
   if (closing) {
     if (sdo_.download(cia402::kMaxTorque, 0, force, 2, now) != Error::kNone) {
       return refuse(Error::kBusy, GripperResult::kBusy);
@@ -414,7 +405,6 @@ GripperResult GripperDriver::stop() {
   if (!rpdo_ready_) return refuse(Error::kNotReady, GripperResult::kNotReady);
   send_rpdo(cia402::kCwQuickStop, actual_position_);
   if (phase_ == Phase::kFault || phase_ == Phase::kFaultReading) return GripperResult::kAccepted;
-  stopping_ = true;
   phase_ = Phase::kEnabling;  // re-enable once the drive has stopped (switch on disabled)
   phase_deadline_ = clock_.now() + config_.state_timeout;
   enable_sent_for_ = 0xFFFF;

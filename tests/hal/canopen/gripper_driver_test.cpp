@@ -450,6 +450,26 @@ TEST_F(GripperDriverTest, TxQueueFull_FramesRetriedInOrder) {
   EXPECT_GE(master->counters().tx_retry, 1U);
 }
 
+// Given a bus whose transmit queue stays full, when a command's RPDO cannot even be queued, then
+// the driver faults through its one fault path: communication lost, and the heartbeat consumer
+// disarmed with it (no heartbeat-lost error later replaces the cause).
+TEST_F(GripperDriverTest, RpdoRefusedByTheBus_FaultsOnceAsCommunicationLost) {
+  bring_up();
+  master->set_tx_ready(false);
+  int calls = 0;
+  while (driver->state().fault == GripperFault::kNone && calls < 1000) {
+    (void)driver->stop();
+    ++calls;
+  }
+  ASSERT_LT(calls, 1000) << "the backlog never overflowed";
+  EXPECT_EQ(driver->state().fault, GripperFault::kCommunicationLost);
+  EXPECT_EQ(driver->last_error(), Error::kBusError);
+  clock.advance(1s);  // far beyond the 150 ms heartbeat consumer time
+  driver->poll(clock.now());
+  EXPECT_EQ(driver->last_error(), Error::kBusError);
+  EXPECT_EQ(driver->state().mode, GripperMode::kFault);
+}
+
 TEST_F(GripperDriverTest, BusOff_ErrorFrameFaults) {
   bring_up();
   master->set_error_frames(true);

@@ -113,22 +113,17 @@ class GripperDriver final : public Gripper {
   Error last_error_ = Error::kNone;
   GripperFault fault_ = GripperFault::kNone;
   uint16_t fault_code_ = 0;
-  bool have_status_ = false;
   uint16_t statusword_ = 0;
   int32_t actual_position_ = 0;
   uint16_t last_controlword_ = 0;
-  int32_t last_target_ = 0;
   uint16_t enable_sent_for_ = 0xFFFF;  // statusword state bits the last enabling step answered
   TimePoint phase_deadline_{};
   TimePoint motion_deadline_{};
-  bool stopping_ = false;  // a requested stop(): re-enable after the quick stop
   bool fault_reset_pending_ = false;
   bool need_full_bringup_ = true;  // communication or configuration was lost
   bool rpdo_ready_ = false;        // RPDO1 is configured and the node operational
   // The move waiting in kSettingForce / being executed.
   int32_t move_target_ = 0;
-  bool move_closing_ = false;
-  uint16_t move_force_ = 0;
   uint64_t clamped_ = 0;
   uint32_t refused_value_ = 0;
 };
