@@ -37,18 +37,15 @@ foreach(part IN ITEMS entropy hal tls link detect edge_fw)
   if(part STREQUAL "detect" AND NOT EDGEGRASP_BUILD_SERVER)
     continue()
   endif()
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
-    add_subdirectory(${part})
-  endif()
+  add_subdirectory(${part})  # a missing part is a configure error, never a silent skip
 endforeach()
-if(EDGEGRASP_BUILD_SERVER AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt")
+if(EDGEGRASP_BUILD_SERVER)
   add_subdirectory(server)
   add_subdirectory(demo)
 endif()
 # The ROS node is optional by design (ros/ says so and returns when ROS is missing); host builds
 # with the server only, after it, so its end-to-end test can start the real server.
-if(EDGEGRASP_BUILD_ROS AND EDGEGRASP_BUILD_SERVER AND NOT EDGEGRASP_BUILD_FUZZERS
-   AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/ros/CMakeLists.txt")
+if(EDGEGRASP_BUILD_ROS AND EDGEGRASP_BUILD_SERVER AND NOT EDGEGRASP_BUILD_FUZZERS)
   add_subdirectory(ros)
 endif()
 

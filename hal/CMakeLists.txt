@@ -10,12 +10,9 @@ target_include_directories(edgegrasp_hal PUBLIC include)
 target_compile_features(edgegrasp_hal PUBLIC cxx_std_20)
 target_link_libraries(edgegrasp_hal PRIVATE edgegrasp::warnings)
 
-# The synthetic scene generator belongs to the detector work; the sim camera wraps it when present.
-if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/sim/scene/CMakeLists.txt")
-  add_subdirectory(sim/scene)
-endif()
+# The synthetic scene generator (simulation data for training and the synthetic camera) first:
+# the sim camera wraps it.
+add_subdirectory(sim/scene)
 foreach(backend IN ITEMS sim canopen linux emulator tools)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${backend}/CMakeLists.txt")
-    add_subdirectory(${backend})
-  endif()
+  add_subdirectory(${backend})
 endforeach()

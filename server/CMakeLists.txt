@@ -38,7 +38,5 @@ if(EDGEGRASP_SERVER_CUDA AND NOT (EDGEGRASP_SERVER_TORCH AND TORCH_CUDA_LIBRARIE
 endif()
 
 foreach(sub IN ITEMS support metrics net batch infer app)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
-    add_subdirectory(${sub})
-  endif()
+  add_subdirectory(${sub})
 endforeach()

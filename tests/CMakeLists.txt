@@ -2,16 +2,15 @@
 # tests/attack (a clean-room client attacking the real server), tests/hil (the VM with vcan; run
 # by scripts, not ctest).
 set(_server_parts detect server e2e attack failover wireshark)
-foreach(part IN ITEMS protocol entropy hal tls link detect edge_fw server training e2e attack failover
-                      wireshark)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${part}/CMakeLists.txt")
-    if(part IN_LIST _server_parts AND NOT EDGEGRASP_BUILD_SERVER)
-      continue()
-    endif()
-    # The Python tests exercise host tools only; running them again per cross target adds nothing.
-    if(part STREQUAL "training" AND CMAKE_CROSSCOMPILING)
-      continue()
-    endif()
-    add_subdirectory(${part})
+# (tls/ is exercised through link/ and the server's session tests.)
+foreach(part IN ITEMS protocol entropy hal link detect edge_fw server training e2e attack failover
+                      wireshark docs)
+  if(part IN_LIST _server_parts AND NOT EDGEGRASP_BUILD_SERVER)
+    continue()
   endif()
+  # The Python tests exercise host tools only; running them again per cross target adds nothing.
+  if((part STREQUAL "training" OR part STREQUAL "docs") AND CMAKE_CROSSCOMPILING)
+    continue()
+  endif()
+  add_subdirectory(${part})
 endforeach()

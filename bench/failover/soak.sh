@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Failover soak (issue 13 §2; not in ctest): K robots stream through HAProxy to N servers
+# Failover soak (not in ctest): K robots stream through HAProxy to N servers
 # (deploy/haproxy/run-fleet.sh) for a few minutes while a server is killed (kill -9) and
 # restarted on a schedule, the instances in turn. Prints availability, latency percentiles, the
 # outage each robot saw at each kill, and every error.

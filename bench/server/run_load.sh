@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Whole-system load benchmark of edgegrasp-server on loopback (issue 7's targets):
+# Whole-system load benchmark of edgegrasp-server on loopback:
 #   baseline  1 robot, closed loop (one frame in flight, batch 1): the unbatched fps
 #   batched   8 robots, closed loop: throughput with dynamic batching; ratio vs baseline
 #   latency   8 robots x 2 fps, open loop, phases spread over the period: p50/p95/p99 (target

@@ -1,4 +1,4 @@
-# Failover behind HAProxy (issue 13 §2): two real edgegrasp-server processes behind HAProxy
+# Failover behind HAProxy: two real edgegrasp-server processes behind HAProxy
 # (deploy/haproxy/run-fleet.sh), three edgegrasp-edge robots, kill -9 of one server mid-stream,
 # then its restart. Python (Debian's pytest); skips itself when haproxy is not installed.
 if(NOT (TARGET edgegrasp-server AND TARGET edgegrasp-edge))

@@ -1,4 +1,4 @@
-"""Failover behind HAProxy (issue 13 §2): kill -9 one of two edgegrasp-server instances while
+"""Failover behind HAProxy: kill -9 one of two edgegrasp-server instances while
 three robots stream through HAProxy, and check what the robots and the servers show.
 
 Everything is real and on 127.0.0.1: deploy/haproxy/run-fleet.sh starts two servers (TLS 1.3,

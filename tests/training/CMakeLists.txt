@@ -13,7 +13,5 @@ function(edgegrasp_add_pytest name file)
 endfunction()
 
 foreach(sub IN ITEMS codec detector render)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt")
-    add_subdirectory(${sub})
-  endif()
+  add_subdirectory(${sub})
 endforeach()

@@ -1,4 +1,4 @@
-# The Wireshark dissector (tools/wireshark/edgegrasp.lua) under tshark (issue 14 §2): golden and
+# The Wireshark dissector (tools/wireshark/edgegrasp.lua) under tshark: golden and
 # broken frames in a pcap the test writes, a live capture of the real edgegrasp-server and
 # edgegrasp-edge (--insecure) on loopback, and a TLS capture decrypted with a key log file.
 # Debian's python3 with pytest; skips itself when tshark is missing, and its capturing parts skip

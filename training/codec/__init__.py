@@ -1,1 +1,1 @@
-"""The learned image codec: int8 edge encoder, rANS latent coding, float decoder (issue 3)."""
+"""The learned image codec: int8 edge encoder, rANS latent coding, float decoder."""

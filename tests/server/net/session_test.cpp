@@ -350,7 +350,7 @@ TEST_F(SessionTest, Admission_HelloOverTheSessionLimitRefusedOverloaded) {
 }
 
 namespace {
-// Plain TCP connections that never start TLS (the attack of issue #13, defect 2).
+// Plain TCP connections that never start TLS: a slot-exhaustion attack on the pending budget.
 std::vector<asio::ip::tcp::socket> silent_connections(asio::io_context& io, unsigned short port,
                                                       int n) {
   std::vector<asio::ip::tcp::socket> out;
@@ -444,7 +444,7 @@ TEST_F(SessionTest, Admission_DeviceOverItsLimitRefusedUnderRefuseNew) {
 }
 
 // Given a frame whose answer takes longer than the idle timeout, then the session is not idle:
-// frames in flight and answers being written count as activity (issue #13, defect 5).
+// frames in flight and answers being written count as activity (a slow robot is not idle).
 TEST_F(SessionTest, Limits_SlowAnswerIsNotIdle) {
   limits_.idle_timeout = 400ms;
   start();
