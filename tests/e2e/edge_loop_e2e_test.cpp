@@ -193,6 +193,9 @@ TEST(EdgeLoopE2E, Auto_FramesAnsweredAndGraspsExecuted) {
   EXPECT_EQ(summary[0].at("answered").get<int>(), 12);
   EXPECT_EQ(summary[0].at("executed").get<int>(), executed);
   EXPECT_EQ(events(lines, "gripper").size(), 1u);
+  // LOCAL can always run the next frame at once; the loop must still hear the link come up.
+  EXPECT_EQ(events(lines, "connected").size(), 1u);
+  EXPECT_EQ(summary[0].at("connects").get<int>(), 1);
 }
 
 // Given a running loop, when the server is killed and a new one starts on the same port, then

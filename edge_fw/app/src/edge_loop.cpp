@@ -100,6 +100,12 @@ LoopTotals EdgeLoop::run(const std::atomic<bool>& stop) {
   // Until the first HELLO_ACK the network options are not usable (LOCAL is).
   selector_.set_link_up(linked());
   while (!stop.load()) {
+    // The link's news first (connected, answers, write completions), every iteration: a loop
+    // that can always run another frame (LOCAL needs no answer) must still hear that the link
+    // came up.
+    if (link_ != nullptr) {
+      while (auto e = link_->next_event(std::chrono::milliseconds(0))) on_event(*e);
+    }
     auto now = hal::TimePoint(Clock::now().time_since_epoch());
     if (gripper_.poll) gripper_.poll(now);
     const bool done = config_.max_frames != 0 && finished_ >= config_.max_frames;
@@ -152,6 +158,7 @@ bool EdgeLoop::capture_and_send() {
   const auto t1 = Clock::now();
   f.capture_ms = ms(t1 - t0);
   f.decision = selector_.decide(f.info.timestamp);
+  f.burst = burst_;
   if (f.decision.chosen().scheme == offload::Scheme::kLocal) return detect_locally(f, t1);
   if (!linked()) return false;  // only LOCAL runs while the link is down
   auto& encoder = *encoders_[f.decision.option];
@@ -169,7 +176,6 @@ bool EdgeLoop::capture_and_send() {
   const auto id = link_->send(frame_);
   if (!id) return false;  // the link went down between the check and the send
   f.id = *id;
-  f.burst = burst_;
   ++totals_.sent;
   in_flight_.push_back(std::move(f));
   return true;
