@@ -57,11 +57,7 @@ double ms_since(Clock::time_point t0) {
 }
 
 efw::model::ModelFile load_edge_model(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read model " + path);
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
-                                        std::istreambuf_iterator<char>()};
-  auto loaded = efw::model::load_model(bytes);
+  auto loaded = efw::model::load_model_file(path);
   if (!loaded.model) throw std::runtime_error("model " + path + " refused: " + loaded.describe());
   return std::move(*loaded.model);
 }
@@ -128,10 +124,7 @@ int run(const Options& o) {
   el::Connection client(copt);
   ep::Hello hello;
   hello.device_id = o.device;
-  hello.model_id = efw::codec::wire_model_id(model);
-  hello.schemes = ep::scheme_bit(ep::Scheme::kLatent);
-  hello.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
-  hello.downsample = model.downsample;
+  efw::codec::announce_latent(model, hello);
   const auto ack = client.hello(hello);
   if (ack.status != ep::ErrorCode::kOk) throw std::runtime_error("HELLO refused: " + ack.reason);
 

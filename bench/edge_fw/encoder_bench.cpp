@@ -367,10 +367,7 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
   }
-  std::ifstream f(g_model_path, std::ios::binary);
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(f),
-                                        std::istreambuf_iterator<char>()};
-  model::LoadResult r = model::load_model(bytes);
+  model::LoadResult r = model::load_model_file(g_model_path);
   if (!r.model) {
     std::fprintf(stderr, "model %s refused: %s\n", g_model_path.c_str(), r.describe().c_str());
     return 1;

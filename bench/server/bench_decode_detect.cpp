@@ -49,10 +49,7 @@ int threads() {
 
 // The frame a robot sends for demo/scenes/pcd0003r.png (a 5-object clutter scene).
 ep::Frame sample_scene_frame() {
-  std::ifstream in(kEgm, std::ios::binary);
-  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
-                                        std::istreambuf_iterator<char>()};
-  auto loaded = efw::model::load_model(bytes);
+  auto loaded = efw::model::load_model_file(kEgm);
   if (!loaded.model) throw std::runtime_error("model refused: " + loaded.describe());
   const cv::Mat bgr = cv::imread((kSrc / "demo/scenes/pcd0003r.png").string(), cv::IMREAD_COLOR);
   if (bgr.rows != kH || bgr.cols != kW) throw std::runtime_error("sample scene is not 320x240");

@@ -221,10 +221,7 @@ int main(int argc, char** argv) {
   }
   // The robot's side of the model: the edge firmware's loader, and its encoder's plan for the
   // latent shape of this image size.
-  std::ifstream mf(o.egm, std::ios::binary);
-  const std::vector<std::uint8_t> model_bytes{std::istreambuf_iterator<char>(mf),
-                                              std::istreambuf_iterator<char>()};
-  const auto loaded = efw::model::load_model(model_bytes);
+  const auto loaded = efw::model::load_model_file(o.egm);
   if (!loaded.model) {
     fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.describe());
     return 2;
@@ -241,10 +238,7 @@ int main(int argc, char** argv) {
   const std::vector<std::uint8_t> latent{std::istreambuf_iterator<char>(lf),
                                          std::istreambuf_iterator<char>()};
   s.frame = efw::codec::latent_frame(model, plan->latent_shape(), o.height, o.width, latent);
-  s.hello_template.model_id = efw::codec::wire_model_id(model);
-  s.hello_template.schemes = ep::scheme_bit(ep::Scheme::kLatent);
-  s.hello_template.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
-  s.hello_template.downsample = model.downsample;
+  efw::codec::announce_latent(model, s.hello_template);
 
   s.start = Clock::now();
   s.stop_at = s.start +

@@ -2,6 +2,13 @@
 
 namespace edgegrasp::edge_fw::codec {
 
+void announce_latent(const model::ModelFile& m, protocol::Hello& hello) noexcept {
+  hello.schemes |= protocol::scheme_bit(protocol::Scheme::kLatent);
+  hello.model_id = wire_model_id(m);
+  hello.latent_channels = static_cast<std::uint16_t>(m.latent_channels());
+  hello.downsample = m.downsample;
+}
+
 std::uint64_t wire_model_id(const model::ModelFile& m) noexcept {
   std::uint64_t id = 0;
   for (std::size_t i = 0; i < m.model_id.size(); ++i) id |= std::uint64_t{m.model_id[i]} << (8 * i);

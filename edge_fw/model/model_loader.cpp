@@ -3,7 +3,10 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "edgegrasp/protocol/crc32c.hpp"
 
@@ -455,12 +458,30 @@ std::string_view to_string(LoadError e) noexcept {
       return "bad graph";
     case LoadError::kTrailingBytes:
       return "trailing bytes";
+    case LoadError::kUnreadable:
+      return "unreadable file";
   }
   return "unknown load error";
 }
 
 bool verifies_model_id() noexcept {
   return EDGEGRASP_EDGE_FW_HAVE_OPENSSL != 0;
+}
+
+LoadResult load_model_file(const std::string& path) {
+  const auto unreadable = [&path](const char* why) {
+    LoadResult r;
+    r.error = LoadError::kUnreadable;
+    r.where = path;
+    r.message = why;
+    return r;
+  };
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) return unreadable("cannot be opened");
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                        std::istreambuf_iterator<char>()};
+  if (in.bad()) return unreadable("cannot be read");
+  return load_model(bytes);
 }
 
 LoadResult load_model(std::span<const std::uint8_t> bytes) {

@@ -77,12 +77,8 @@ int main(int argc, char** argv) {
   using namespace edgegrasp::edge_fw;
   Options opt;
   if (argc < 4 || !parse_options(argc, argv, opt)) return usage();
-  std::vector<std::uint8_t> model_bytes, image_bytes;
-  if (!read_all(argv[1], model_bytes)) {
-    std::fprintf(stderr, "cannot read model %s\n", argv[1]);
-    return 2;
-  }
-  const model::LoadResult loaded = model::load_model(model_bytes);
+  std::vector<std::uint8_t> image_bytes;
+  const model::LoadResult loaded = model::load_model_file(argv[1]);
   if (!loaded.model) {
     std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.describe().c_str());
     return 2;

@@ -221,9 +221,19 @@ TEST(ModelLoader, EveryTruncation_IsRefused) {
   }
 }
 
+TEST(ModelLoader, File_LoadsTheSameAsBytesAndNamesAnUnreadablePath) {
+  const auto from_file = load_model_file(test::golden_dir() + "random_model.egm");
+  ASSERT_TRUE(from_file.model) << from_file.describe();
+  EXPECT_EQ(from_file.model->model_id, load_model(golden()).model->model_id);
+  const auto missing = load_model_file("/nonexistent/encoder_9.egm");
+  EXPECT_FALSE(missing.model);
+  EXPECT_EQ(missing.error, LoadError::kUnreadable);
+  EXPECT_EQ(missing.describe(), "/nonexistent/encoder_9.egm: cannot be opened");
+}
+
 TEST(ModelLoader, ErrorNames_AreDistinct) {
   std::vector<std::string_view> names;
-  for (int e = 0; e <= static_cast<int>(LoadError::kTrailingBytes); ++e) {
+  for (int e = 0; e <= static_cast<int>(LoadError::kUnreadable); ++e) {
     names.push_back(to_string(static_cast<LoadError>(e)));
   }
   std::sort(names.begin(), names.end());

@@ -214,8 +214,7 @@ int run(const Options& o) {
 
   // The codec point this connection announces (HELLO names one model).
   const std::string egm = o.models + "/encoder_" + std::to_string(o.point) + ".egm";
-  const auto bytes = read_file(egm);
-  auto loaded = edgegrasp::edge_fw::model::load_model(bytes);
+  auto loaded = edgegrasp::edge_fw::model::load_model_file(egm);
   if (!loaded.model) throw std::runtime_error("model " + egm + " refused: " + loaded.describe());
   const auto& model = *loaded.model;
 
@@ -313,9 +312,7 @@ int run(const Options& o) {
     if (e) lo.hello.schemes |= proto::scheme_bit(e->scheme());
   }
   if ((lo.hello.schemes & proto::scheme_bit(proto::Scheme::kLatent)) != 0U) {
-    lo.hello.model_id = edgegrasp::edge_fw::codec::wire_model_id(model);
-    lo.hello.latent_channels = static_cast<std::uint16_t>(model.latent_channels());
-    lo.hello.downsample = model.downsample;
+    edgegrasp::edge_fw::codec::announce_latent(model, lo.hello);
   }
   // A burst is sent whole: the link must not drop its older frames as superseded.
   lo.max_queued_frames = std::max<std::size_t>(lo.max_queued_frames, o.burst);

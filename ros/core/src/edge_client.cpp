@@ -220,23 +220,13 @@ std::unique_ptr<EdgeClient> EdgeClient::create(const EdgeClientConfig& config, s
   hello.schemes = 0;
   if (c.scheme == "latent") {
     const std::string egm = c.models + "/encoder_" + std::to_string(c.point) + ".egm";
-    std::ifstream in(egm, std::ios::binary);
-    if (!in) {
-      error = "cannot read the model " + egm;
-      return nullptr;
-    }
-    const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
-                                          std::istreambuf_iterator<char>()};
-    auto loaded = edge_fw::model::load_model(bytes);
+    auto loaded = edge_fw::model::load_model_file(egm);
     if (!loaded.model) {
       error = "model " + egm + " refused: " + loaded.describe();
       return nullptr;
     }
     impl->model = std::move(loaded.model);
-    hello.schemes = protocol::scheme_bit(protocol::Scheme::kLatent);
-    hello.model_id = edge_fw::codec::wire_model_id(*impl->model);
-    hello.latent_channels = static_cast<std::uint16_t>(impl->model->latent_channels());
-    hello.downsample = impl->model->downsample;
+    edge_fw::codec::announce_latent(*impl->model, hello);
     impl->name = "latent" + std::to_string(c.point);
   } else if (c.scheme == "jpeg") {
     if (!app::have_jpeg()) {

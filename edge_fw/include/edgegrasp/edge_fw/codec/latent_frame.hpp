@@ -13,6 +13,10 @@ namespace edgegrasp::edge_fw::codec {
 // HELLO's model_id: the file's 8 id bytes read little-endian.
 std::uint64_t wire_model_id(const model::ModelFile& m) noexcept;
 
+// What HELLO says about the LATENT scheme of `m`: the scheme bit (added to the others already
+// set), model_id, latent_channels and downsample. Every robot-side client builds HELLO with it.
+void announce_latent(const model::ModelFile& m, protocol::Hello& hello) noexcept;
+
 // A LATENT FRAME: the latent's shape (the encoder's latent_shape()), the captured image size, the
 // model's step Δ as `scale`, zero point 0 and the rANS bitstream.
 protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape latent,

@@ -26,6 +26,7 @@ enum class LoadError : std::uint8_t {
   kBadSection,       // wrong tag, order or payload size
   kBadGraph,         // single assignment, read-before-write, unread tensors, last op rules
   kTrailingBytes,    // bytes after the last section / table
+  kUnreadable,       // load_model_file: the file cannot be opened or read
 };
 
 std::string_view to_string(LoadError e) noexcept;
@@ -39,6 +40,9 @@ struct LoadResult {
 };
 
 LoadResult load_model(std::span<const std::uint8_t> bytes);
+// The same from a file (every robot-side tool reads its .egm here); `where` names the file when
+// it cannot be read (kUnreadable).
+LoadResult load_model_file(const std::string& path);
 
 // True when this build verifies model_id (SHA-256 needs OpenSSL; the cross builds lack it and
 // rely on the CRC32C alone).
