@@ -35,10 +35,16 @@ from training.detector import metric  # noqa: E402
 
 
 def read_log(path: pathlib.Path) -> list[dict]:
+    """The JSON lines of an edge log; a last line cut off (the process stopped mid-write) is left
+    out, a bad line anywhere else is an error."""
+    lines = [ln for ln in path.read_text().splitlines() if ln.strip()]
     out = []
-    for line in path.read_text().splitlines():
-        if line.strip():
+    for k, line in enumerate(lines):
+        try:
             out.append(json.loads(line))
+        except json.JSONDecodeError:
+            if k != len(lines) - 1:
+                raise
     return out
 
 

@@ -41,6 +41,7 @@ CG=/sys/fs/cgroup/cpu/edgegrasp-uplink-edge
 server_pid=""
 
 cleanup() {
+  pkill -TERM -f -- "--log $OUT/" 2> /dev/null || true  # an edge of this run still going
   [ -n "$server_pid" ] && kill "$server_pid" 2> /dev/null && wait "$server_pid" 2> /dev/null
   ip netns del eg-edge 2> /dev/null || true
   ip netns del eg-srv 2> /dev/null || true
@@ -163,7 +164,10 @@ sleep 8
 "$PY" -c 'import time; print(time.monotonic_ns() // 1000)' > "$OUT/change_at_us.txt"
 shape 2
 sleep 10
-kill -TERM "$edge_pid"
+# $edge_pid is the background subshell; the edge is its descendant (sh -> ip netns exec -> edge):
+# signal the edge itself, by its log path, and wait until it has written its summary and exited.
+pkill -TERM -f -- "--log $OUT/runs/change.jsonl" || true
+for _ in $(seq 1 100); do pgrep -f -- "--log $OUT/runs/change.jsonl" > /dev/null || break; sleep 0.1; done
 wait "$edge_pid" || true
 
 "$PY" "$ROOT/bench/uplink/report.py" report "$OUT" --scenes "$SCENES/cornell" --warmup "$WARMUP"

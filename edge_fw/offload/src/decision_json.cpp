@@ -116,6 +116,8 @@ void write_option(Writer& w, const OptionEstimate& e) {
   w.number(e.server_compute_s * kMs, 3);
   w.key("predicted_ms");
   w.number(e.predicted_s * kMs, 3);
+  w.key("transfer_ms");
+  w.number(e.transfer_s * kMs, 3);
   w.raw("}");
 }
 

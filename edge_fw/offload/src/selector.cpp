@@ -68,10 +68,11 @@ std::optional<Selector> Selector::create(const SelectorConfig& config,
   s.options_.reserve(options.size());
   for (const OptionSpec& o : options) {
     const bool network = uses_network(o.scheme);
-    s.options_.push_back(OptionState{
-        o, Ewma(config.per_option, o.nominal_bytes),
-        Ewma(config.per_option, seconds(o.nominal_edge_compute)),
-        Ewma(config.per_option, network ? seconds(o.nominal_server_compute) : 0.0), true});
+    s.options_.push_back(
+        OptionState{o, Ewma(config.per_option, o.nominal_bytes),
+                    Ewma(config.per_option, seconds(o.nominal_edge_compute)),
+                    Ewma(config.per_option, network ? seconds(o.nominal_server_compute) : 0.0),
+                    Ewma(config.per_option, 0.0), true});
   }
   return s;
 }
@@ -98,6 +99,12 @@ bool Selector::dominated(const Decision& d, std::size_t i, std::span<const bool>
     if (no_worse && (better || j < i)) return true;
   }
   return false;
+}
+
+// The throughput that gives an option's transfer time (bytes / rate = transfer_s).
+double Selector::rate_for(const OptionEstimate& e) {
+  if (e.transfer_s <= 0 || !std::isfinite(e.transfer_s)) return e.transfer_s > 0 ? 0.0 : HUGE_VAL;
+  return e.bytes / e.transfer_s;
 }
 
 Decision Selector::decide(TimePoint now) {
@@ -130,8 +137,13 @@ Decision Selector::decide(TimePoint now) {
     e.bytes = network ? o.bytes.value() : 0.0;
     e.edge_compute_s = o.edge_s.value();
     e.server_compute_s = network ? o.server_s.value() : 0.0;
-    e.predicted_s = model_.predict(make_features(o.spec.scheme, e.bytes, throughput.bytes_per_s,
-                                                 rtt, e.edge_compute_s, e.server_compute_s));
+    const double shared = throughput.bytes_per_s > 0 ? e.bytes / throughput.bytes_per_s : HUGE_VAL;
+    e.transfer_s = network ? shared : 0.0;
+    if (network && o.transfer_s.fresh(now, config_.own_transfer_fresh_for)) {
+      e.transfer_s = std::max(shared, o.transfer_s.value());
+    }
+    e.predicted_s = model_.predict(make_features(o.spec.scheme, e.bytes, rate_for(e), rtt,
+                                                 e.edge_compute_s, e.server_compute_s));
     accuracy[i] = e.accuracy;
     predicted[i] = e.predicted_s;
     available[i] = o.available && (link_up_ || !network);
@@ -217,9 +229,12 @@ void Selector::on_frame_result(TimePoint now, const Decision& decision, const Fr
     // The bytes crossed the link before the answer could leave: a lower bound on the rate.
     const auto rtt_half =
         std::chrono::duration_cast<Duration>(std::chrono::duration<double>(0.5 * decision.rtt_s));
-    throughput_.on_transfer_bound(
-        now, result.bytes_sent,
-        result.latency - result.edge_compute - result.server_compute - rtt_half);
+    const Duration transfer =
+        result.latency - result.edge_compute - result.server_compute - rtt_half;
+    throughput_.on_transfer_bound(now, result.bytes_sent, transfer);
+    // The option's own transfer time, in the model's terms (latency = transfer + rtt + edge +
+    // server): the whole RTT comes off, not half as for the rate's lower bound above.
+    o.transfer_s.add(now, std::max(0.0, seconds(transfer) - 0.5 * decision.rtt_s));
   }
   // Fit only frames whose features were still right when they finished: if the link estimates
   // were surprised or moved by more than stale_ratio meanwhile, the frame's error was theirs,
@@ -229,13 +244,13 @@ void Selector::on_frame_result(TimePoint now, const Decision& decision, const Fr
   // The compute terms use this frame's measured times: they are the inputs an ideal estimator
   // would have given, so the fit learns how inputs map to latency, not the estimators' lag.
   const double bytes = network ? static_cast<double>(result.bytes_sent) : 0.0;
+  // The rate the decision used for this option, applied to the bytes actually sent.
+  const double rate = rate_for(e);
   const double edge =
       result.edge_compute >= Duration::zero() ? seconds(result.edge_compute) : e.edge_compute_s;
   const double server = result.server_compute >= Duration::zero() ? seconds(result.server_compute)
                                                                   : e.server_compute_s;
-  model_.observe(now,
-                 make_features(o.spec.scheme, bytes, decision.throughput_bytes_per_s,
-                               decision.rtt_s, edge, server),
+  model_.observe(now, make_features(o.spec.scheme, bytes, rate, decision.rtt_s, edge, server),
                  seconds(result.latency));
 }
 

@@ -35,7 +35,7 @@ TEST(DecisionJson, OneOptionDecision_MatchesTheExactString) {
             R"("overhead_ms":1.500,"transfer":1.0000,"rtt":1.2500,"edge":1.0000,)"
             R"("server":0.9999},"options":[{"name":"latent2","scheme":"LATENT",)"
             R"("eligible":true,"accuracy":0.9300,"bytes":1200,"edge_ms":37.000,)"
-            R"("server_ms":25.000,"predicted_ms":81.600}]})");
+            R"("server_ms":25.000,"predicted_ms":81.600,"transfer_ms":0.000}]})");
 }
 
 TEST(DecisionJson, Names_AreEscaped) {

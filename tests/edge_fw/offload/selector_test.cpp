@@ -268,6 +268,39 @@ TEST(Selector, Measurements_ShowInTheNextDecision) {
   EXPECT_NEAR(next.options[d.option].server_compute_s, 0.030, 1e-12);
 }
 
+// Given a link that carries small frames at line rate and big ones at its sustained rate (a token
+// bucket: the app-limited delivery rate says 100 MB/s), when a RAW frame's own transfer takes
+// 180 ms, then RAW's next prediction carries those 180 ms and JPEG is chosen over it; once RAW's
+// own sample is older than own_transfer_fresh_for, the shared estimate alone predicts it again.
+TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
+  auto specs = test::specs(test::issue_options());
+  specs = {specs[kRaw], specs[kJpeg]};
+  SelectorConfig config;
+  config.probes.period = Duration::zero();
+  Selector s = make(specs, test::kOriginalAccuracy, config);
+  s.on_rtt(at(0), std::chrono::milliseconds(1));
+  TcpInfoSample info;
+  info.delivery_rate_bytes_per_s = 100e6;
+  info.app_limited = true;
+  info.rtt = std::chrono::milliseconds(1);
+  s.on_tcp_info(at(0.001), info);
+  const Decision first = s.decide(at(0.01));
+  ASSERT_EQ(first.option, 0u) << "RAW is best while every frame looks like line rate";
+  FrameResult r;
+  r.bytes_sent = 230400;
+  r.edge_compute = std::chrono::milliseconds(1);
+  r.server_compute = std::chrono::milliseconds(20);
+  r.latency = std::chrono::milliseconds(202);  // 180 ms transfer + 1 ms RTT + compute
+  s.on_frame_result(at(0.21), first, r);
+  const Decision next = s.decide(at(0.22));
+  EXPECT_NEAR(next.options[0].transfer_s, 0.180, 0.002);
+  EXPECT_NEAR(next.options[1].transfer_s, 15000 / 100e6, 1e-6);
+  EXPECT_GT(next.options[0].predicted_s, next.options[1].predicted_s);
+  EXPECT_EQ(next.option, 1u);
+  const Decision later = s.decide(at(0.21 + 2.5));
+  EXPECT_NEAR(later.options[0].transfer_s, 230400 / later.throughput_bytes_per_s, 1e-9);
+}
+
 // Given a result that reports only the bytes (compute times and latency left "not measured"),
 // then the option's compute estimates keep their priors and the model gets no observation.
 TEST(Selector, UnmeasuredResultFields_LeaveTheEstimatesAlone) {

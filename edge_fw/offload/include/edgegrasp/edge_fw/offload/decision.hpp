@@ -37,6 +37,10 @@ struct OptionEstimate {
   double edge_compute_s = 0;    ///< estimate
   double server_compute_s = 0;  ///< estimate (0 for LOCAL)
   double predicted_s = 0;       ///< the latency model's prediction
+  /// The transfer time the prediction used: bytes / throughput, or the option's own recent
+  /// frames' transfer time when that is longer (a token bucket carries small frames at line rate
+  /// and big ones at the sustained rate: one throughput cannot say both).
+  double transfer_s = 0;
 };
 
 struct Decision {

@@ -9,7 +9,7 @@
 //  "rtt_ms":20.000,"model":{"fitted":false,"overhead_ms":0.000,"transfer":1.0000,"rtt":1.0000,
 //  "edge":1.0000,"server":1.0000},"options":[{"name":"latent2","scheme":"LATENT",
 //  "eligible":true,"accuracy":0.9300,"bytes":1200,"edge_ms":37.000,"server_ms":25.000,
-//  "predicted_ms":91.600}]}
+//  "predicted_ms":91.600,"transfer_ms":9.600}]}
 #include <cstddef>
 #include <span>
 #include <string>

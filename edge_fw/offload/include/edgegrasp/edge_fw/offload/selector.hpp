@@ -37,6 +37,10 @@ struct SelectorConfig {
   Duration rtt_prior = std::chrono::milliseconds(20);
   /// Per-option edge compute, server compute and payload size.
   EwmaConfig per_option{.half_life = std::chrono::seconds(1)};
+  /// An option's own observed transfer time counts (when longer than bytes / throughput) while
+  /// its last sample is this recent; older, the shared throughput estimate alone decides, so an
+  /// option that stopped being used is tried again when the link may have changed.
+  Duration own_transfer_fresh_for = std::chrono::seconds(2);
   LatencyModelConfig model{};
   /// A network frame trains the model only if throughput and RTT estimates at its completion are
   /// within this factor of those it was sent with (and no estimator was surprised meanwhile).
@@ -97,11 +101,13 @@ class Selector {
     Ewma bytes;
     Ewma edge_s;
     Ewma server_s;
+    Ewma transfer_s;  ///< its own frames' transfer time: latency - edge - server - rtt
     bool available = true;
   };
   Selector(const SelectorConfig& config, double original_accuracy);
   bool features_still_valid(TimePoint now, const Decision& decision) const;
   static bool dominated(const Decision& d, std::size_t i, std::span<const bool> eligible);
+  static double rate_for(const OptionEstimate& e);
   std::uint32_t link_epoch() const { return throughput_.surprises() + rtt_.surprises(); }
 
   SelectorConfig config_;
