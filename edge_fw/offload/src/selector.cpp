@@ -142,11 +142,28 @@ Decision Selector::decide(TimePoint now) {
     if (network && o.transfer_s.fresh(now, config_.own_transfer_fresh_for)) {
       e.transfer_s = std::max(shared, o.transfer_s.value());
     }
-    e.predicted_s = model_.predict(make_features(o.spec.scheme, e.bytes, rate_for(e), rtt,
-                                                 e.edge_compute_s, e.server_compute_s));
     accuracy[i] = e.accuracy;
-    predicted[i] = e.predicted_s;
     available[i] = o.available && (link_up_ || !network);
+  }
+  // More bytes never cross faster: an option's transfer time is at least the own (fresh) transfer
+  // time of every option with no more bytes. Without it, an option used less often (or never
+  // probed, being dominated) looks faster than the one whose slow frames were just measured.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!uses_network(options_[i].spec.scheme)) continue;
+    for (std::size_t j = 0; j < n; ++j) {
+      const OptionState& other = options_[j];
+      if (j == i || !uses_network(other.spec.scheme) || d.options[j].bytes > d.options[i].bytes ||
+          !other.transfer_s.fresh(now, config_.own_transfer_fresh_for)) {
+        continue;
+      }
+      d.options[i].transfer_s = std::max(d.options[i].transfer_s, other.transfer_s.value());
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    OptionEstimate& e = d.options[i];
+    e.predicted_s = model_.predict(
+        make_features(e.scheme, e.bytes, rate_for(e), rtt, e.edge_compute_s, e.server_compute_s));
+    predicted[i] = e.predicted_s;
   }
   const std::span<const double> predicted_view(predicted.data(), n);
   const std::span<const bool> eligible_view(eligible.data(), n);

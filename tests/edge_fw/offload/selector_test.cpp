@@ -301,6 +301,32 @@ TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
   EXPECT_NEAR(later.options[0].transfer_s, 230400 / later.throughput_bytes_per_s, 1e-9);
 }
 
+// Given JPEG's own frames measured at 50 ms of transfer and RAW (more bytes) never measured, then
+// RAW's predicted transfer is at least JPEG's: more bytes never cross faster.
+TEST(Selector, OwnTransferTime_BoundsEveryOptionWithMoreBytes) {
+  auto specs = test::specs(test::issue_options());
+  specs = {specs[kRaw], specs[kJpeg]};
+  SelectorConfig config;
+  config.probes.period = Duration::zero();
+  Selector s = make(specs, test::kOriginalAccuracy, config);
+  s.on_rtt(at(0), std::chrono::milliseconds(1));
+  TcpInfoSample info;
+  info.delivery_rate_bytes_per_s = 100e6;
+  info.app_limited = true;
+  s.on_tcp_info(at(0.001), info);
+  Decision d = s.decide(at(0.01));
+  d.option = 1;  // as if JPEG had been chosen
+  FrameResult r;
+  r.bytes_sent = 15000;
+  r.edge_compute = std::chrono::milliseconds(6);
+  r.server_compute = std::chrono::milliseconds(22);
+  r.latency = std::chrono::milliseconds(79);  // 50 ms transfer + 1 ms RTT + compute
+  s.on_frame_result(at(0.09), d, r);
+  const Decision next = s.decide(at(0.1));
+  EXPECT_NEAR(next.options[1].transfer_s, 0.050, 0.002);
+  EXPECT_GE(next.options[0].transfer_s, next.options[1].transfer_s);
+}
+
 // Given a result that reports only the bytes (compute times and latency left "not measured"),
 // then the option's compute estimates keep their priors and the model gets no observation.
 TEST(Selector, UnmeasuredResultFields_LeaveTheEstimatesAlone) {
