@@ -107,9 +107,9 @@ shape() {  # shape <Mbit/s>: tbf on the edge's egress; burst = 10 ms of the rate
 
 # --- the weak board -----------------------------------------------------------------------------
 # First a CFS quota, as asked: 1000 us of CPU per period, the period stretched by the ratio of the
-# A72 estimate to this machine's encode time. It does not slow a job of a few milliseconds: the
-# scheduler enforces bandwidth at its tick, so the 1.7 ms encode runs at full speed inside one
-# period (measured below and written to quota.txt). So the experiment emulates the board by
+# A72 estimate to this machine's encode time. It does not slow a job of a few milliseconds: CFS
+# hands runtime out in slices of sched_cfs_bandwidth_slice_us (5 ms here), so the 1.7 ms encode runs
+# at full speed inside one slice (measured below and written to quota.txt). So the experiment emulates the board by
 # stretching instead: the edge waits (scale - 1) x each encode's and LOCAL detection's own time
 # (--compute-scale), scale = A72 estimate / measured encode time. One factor for every edge job
 # (int8 encoder, libjpeg-turbo, the float detector): this machine's core against an A72 core.
