@@ -23,6 +23,8 @@ SETS = {
     "synth_train_photo_p12": (600, 1102, "1-6", 12.0, "train"),
     "synth_train_photo_p18": (600, 1103, "1-6", 18.0, "train"),
     "synth_val_photo": (100, 8101, "1-6", 10.0, "train"),
+    "synth_val_single": (100, 8001, "1-1", 12.0, None),
+    "synth_val_clutter": (100, 8002, "5-10", 12.0, None),
     "synth_test_single": (200, 9001, "1-1", 12.0, None),
     "synth_test_clutter": (200, 9002, "5-10", 12.0, None),
 }
