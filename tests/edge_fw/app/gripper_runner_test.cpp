@@ -90,24 +90,34 @@ bool wait_until(Pred pred, std::chrono::milliseconds limit) {
   return pred();
 }
 
+// The device, the real driver started on it, and a runner polling the driver under the bus lock.
+struct Rig {
+  hal::canopen::GripperConfig config;
+  Device device{config};
+  hal::canopen::GripperDriver driver{*device.driver_port, device.clock, config};
+  hal::canopen::Error started = driver.start();
+  app::GripperRunner runner{driver,
+                            [this](hal::TimePoint now) {
+                              const std::lock_guard lock(device.bus);
+                              driver.poll(now);
+                            },
+                            device.clock};
+  bool enabled() {
+    return started == hal::canopen::Error::kNone &&
+           wait_until([&] { return runner.state().mode == hal::GripperMode::kIdle; }, 5s);
+  }
+};
+
 }  // namespace
 
 // Given a gripper run by the runner, when the drive faults while the caller's thread is busy for
 // 400 ms, then the quick stop goes out at once (not when the caller is done), the state says
 // fault, and polling went on throughout.
 TEST(GripperRunner, FaultWhileCallerBusy_QuickStopAtOnce) {
-  hal::canopen::GripperConfig config;
-  Device device(config);
-  hal::canopen::GripperDriver driver(*device.driver_port, device.clock, config);
-  ASSERT_EQ(driver.start(), hal::canopen::Error::kNone);
-  app::GripperRunner runner(
-      driver,
-      [&](hal::TimePoint now) {
-        const std::lock_guard lock(device.bus);
-        driver.poll(now);
-      },
-      device.clock);
-  ASSERT_TRUE(wait_until([&] { return runner.state().mode == hal::GripperMode::kIdle; }, 5s));
+  Rig rig;
+  ASSERT_TRUE(rig.enabled());
+  auto& device = rig.device;
+  auto& runner = rig.runner;
   const auto before = runner.polls();
   device.inject_fault();
   std::this_thread::sleep_for(400ms);  // the loop's thread, encoding or detecting
@@ -153,18 +163,10 @@ TEST(GripperRunner, WithoutIt_QuickStopWaitsForTheCaller) {
 // Calls through the runner are serialised with its polls and reach the driver: a move is
 // accepted and the jaws get there.
 TEST(GripperRunner, OpenThroughTheRunner_Reached) {
-  hal::canopen::GripperConfig config;
-  Device device(config);
-  hal::canopen::GripperDriver driver(*device.driver_port, device.clock, config);
-  ASSERT_EQ(driver.start(), hal::canopen::Error::kNone);
-  app::GripperRunner runner(
-      driver,
-      [&](hal::TimePoint now) {
-        const std::lock_guard lock(device.bus);
-        driver.poll(now);
-      },
-      device.clock);
-  ASSERT_TRUE(wait_until([&] { return runner.state().mode == hal::GripperMode::kIdle; }, 5s));
+  Rig rig;
+  ASSERT_TRUE(rig.enabled());
+  auto& device = rig.device;
+  auto& runner = rig.runner;
   EXPECT_EQ(runner.open(0.04, device.clock.now()), hal::GripperResult::kAccepted);
   EXPECT_TRUE(wait_until(
       [&] {

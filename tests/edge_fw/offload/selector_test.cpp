@@ -268,11 +268,8 @@ TEST(Selector, Measurements_ShowInTheNextDecision) {
   EXPECT_NEAR(next.options[d.option].server_compute_s, 0.030, 1e-12);
 }
 
-// Given a link that carries small frames at line rate and big ones at its sustained rate (a token
-// bucket: the app-limited delivery rate says 100 MB/s), when a RAW frame's own transfer takes
-// 180 ms, then RAW's next prediction carries those 180 ms and JPEG is chosen over it; once RAW's
-// own sample is older than own_transfer_fresh_for, the shared estimate alone predicts it again.
-TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
+// RAW and JPEG q90 on a link whose app-limited delivery rate says 100 MB/s, RTT 1 ms, no probes.
+Selector token_bucket_selector() {
   auto specs = test::specs(test::issue_options());
   specs = {specs[kRaw], specs[kJpeg]};
   SelectorConfig config;
@@ -284,6 +281,15 @@ TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
   info.app_limited = true;
   info.rtt = std::chrono::milliseconds(1);
   s.on_tcp_info(at(0.001), info);
+  return s;
+}
+
+// Given a link that carries small frames at line rate and big ones at its sustained rate (a token
+// bucket: the app-limited delivery rate says 100 MB/s), when a RAW frame's own transfer takes
+// 180 ms, then RAW's next prediction carries those 180 ms and JPEG is chosen over it; once RAW's
+// own sample is older than own_transfer_fresh_for, the shared estimate alone predicts it again.
+TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
+  Selector s = token_bucket_selector();
   const Decision first = s.decide(at(0.01));
   ASSERT_EQ(first.option, 0u) << "RAW is best while every frame looks like line rate";
   FrameResult r;
@@ -304,16 +310,7 @@ TEST(Selector, OwnTransferTime_BigFramesOnATokenBucketArePredictedSlow) {
 // Given JPEG's own frames measured at 50 ms of transfer and RAW (more bytes) never measured, then
 // RAW's predicted transfer is at least JPEG's: more bytes never cross faster.
 TEST(Selector, OwnTransferTime_BoundsEveryOptionWithMoreBytes) {
-  auto specs = test::specs(test::issue_options());
-  specs = {specs[kRaw], specs[kJpeg]};
-  SelectorConfig config;
-  config.probes.period = Duration::zero();
-  Selector s = make(specs, test::kOriginalAccuracy, config);
-  s.on_rtt(at(0), std::chrono::milliseconds(1));
-  TcpInfoSample info;
-  info.delivery_rate_bytes_per_s = 100e6;
-  info.app_limited = true;
-  s.on_tcp_info(at(0.001), info);
+  Selector s = token_bucket_selector();
   Decision d = s.decide(at(0.01));
   d.option = 1;  // as if JPEG had been chosen
   FrameResult r;
