@@ -26,9 +26,14 @@ double dot(const Coefficients& theta, const Features& x) {
 
 Features make_features(Scheme scheme, double bytes, double bytes_per_s, double rtt_s,
                        double edge_compute_s, double server_compute_s) {
+  return transfer_features(scheme, bytes_per_s > 0 ? bytes / bytes_per_s : HUGE_VAL, rtt_s,
+                           edge_compute_s, server_compute_s);
+}
+
+Features transfer_features(Scheme scheme, double transfer_s, double rtt_s, double edge_compute_s,
+                           double server_compute_s) {
   if (!uses_network(scheme)) return {0.0, 0.0, 0.0, edge_compute_s, 0.0};
-  const double transfer = bytes_per_s > 0 ? bytes / bytes_per_s : HUGE_VAL;
-  return {1.0, transfer, rtt_s, edge_compute_s, server_compute_s};
+  return {1.0, transfer_s, rtt_s, edge_compute_s, server_compute_s};
 }
 
 LatencyModel::LatencyModel(const LatencyModelConfig& config)

@@ -101,12 +101,6 @@ bool Selector::dominated(const Decision& d, std::size_t i, std::span<const bool>
   return false;
 }
 
-// The throughput that gives an option's transfer time (bytes / rate = transfer_s).
-double Selector::rate_for(const OptionEstimate& e) {
-  if (e.transfer_s <= 0 || !std::isfinite(e.transfer_s)) return e.transfer_s > 0 ? 0.0 : HUGE_VAL;
-  return e.bytes / e.transfer_s;
-}
-
 Decision Selector::decide(TimePoint now) {
   const std::size_t n = options_.size();
   const ThroughputEstimate throughput = throughput_.estimate(now);
@@ -162,7 +156,7 @@ Decision Selector::decide(TimePoint now) {
   for (std::size_t i = 0; i < n; ++i) {
     OptionEstimate& e = d.options[i];
     e.predicted_s = model_.predict(
-        make_features(e.scheme, e.bytes, rate_for(e), rtt, e.edge_compute_s, e.server_compute_s));
+        transfer_features(e.scheme, e.transfer_s, rtt, e.edge_compute_s, e.server_compute_s));
     predicted[i] = e.predicted_s;
   }
   const std::span<const double> predicted_view(predicted.data(), n);
@@ -261,13 +255,13 @@ void Selector::on_frame_result(TimePoint now, const Decision& decision, const Fr
   // The compute terms use this frame's measured times: they are the inputs an ideal estimator
   // would have given, so the fit learns how inputs map to latency, not the estimators' lag.
   const double bytes = network ? static_cast<double>(result.bytes_sent) : 0.0;
-  // The rate the decision used for this option, applied to the bytes actually sent.
-  const double rate = rate_for(e);
+  // The transfer time the decision used for this option, scaled to the bytes actually sent.
+  const double transfer = e.bytes > 0 ? e.transfer_s * bytes / e.bytes : e.transfer_s;
   const double edge =
       result.edge_compute >= Duration::zero() ? seconds(result.edge_compute) : e.edge_compute_s;
   const double server = result.server_compute >= Duration::zero() ? seconds(result.server_compute)
                                                                   : e.server_compute_s;
-  model_.observe(now, make_features(o.spec.scheme, bytes, rate, decision.rtt_s, edge, server),
+  model_.observe(now, transfer_features(o.spec.scheme, transfer, decision.rtt_s, edge, server),
                  seconds(result.latency));
 }
 

@@ -38,6 +38,9 @@ using Coefficients = std::array<double, kFeatureCount>;
 /// The features of one option under the given estimates (LOCAL: everything but edge is 0).
 Features make_features(Scheme scheme, double bytes, double bytes_per_s, double rtt_s,
                        double edge_compute_s, double server_compute_s);
+/// The same from a transfer time already known (the selector's per-option transfer_s).
+Features transfer_features(Scheme scheme, double transfer_s, double rtt_s, double edge_compute_s,
+                           double server_compute_s);
 
 struct LatencyModelConfig {
   Coefficients prior{0.0, 1.0, 1.0, 1.0, 1.0};

@@ -107,7 +107,6 @@ class Selector {
   Selector(const SelectorConfig& config, double original_accuracy);
   bool features_still_valid(TimePoint now, const Decision& decision) const;
   static bool dominated(const Decision& d, std::size_t i, std::span<const bool> eligible);
-  static double rate_for(const OptionEstimate& e);
   std::uint32_t link_epoch() const { return throughput_.surprises() + rtt_.surprises(); }
 
   SelectorConfig config_;
