@@ -99,16 +99,6 @@ class HyperDecoder(nn.Module):
         return torch.clamp(ste_round(t / V_STEP), -128, 127)
 
 
-def laplace_bits(q_tilde: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
-    """Total bits of (noisy or rounded) symbols under zero-mean Laplace(b) over unit bins."""
-    c = -q_tilde.abs()
-    up = (c + 0.5) / b
-    lo = (c - 0.5) / b
-    g_up = torch.where(up <= 0, 0.5 * torch.exp(up.clamp(max=0)), 1 - 0.5 * torch.exp(-up.clamp(min=0)))
-    g_lo = 0.5 * torch.exp(lo.clamp(max=0))
-    return -torch.log2((g_up - g_lo).clamp_min(1e-9)).sum()
-
-
 class HyperCodec(nn.Module):
     """v1's encoder and decoder plus h_a, h_s, the factorized model of z and the scale table."""
 
@@ -138,7 +128,7 @@ class HyperCodec(nn.Module):
         b_q = self.scales[k]
         b = b_q + (torch.exp(log_b_cont) - torch.exp(log_b_cont).detach())
         q_tilde = y / delta + torch.rand_like(y) - 0.5 if noise else q
-        bits_y = laplace_bits(q_tilde, b)
+        bits_y = M.laplace_bits(q_tilde, 1.0, b)
         self.dec.delta.fill_(delta)
         x_hat = self.dec(q)
         pixels = x.shape[0] * x.shape[2] * x.shape[3]

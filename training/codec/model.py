@@ -172,16 +172,20 @@ class RateModel(nn.Module):
         """Total bits of y_tilde ([N, C, h, w], real units, noisy or rounded·Δ) at step Δ."""
         mu = self.mu.view(1, -1, 1, 1)
         b = self.log_b.exp().view(1, -1, 1, 1)
-        # Evaluate on the lower side of the median so the difference never cancels: F(x) = 1 − F(2μ − x).
-        c = y_tilde - mu
-        c = -c.abs()
-        up = (c + delta / 2) / b
-        lo = (c - delta / 2) / b
-        # Lower-tail CDF G(d) = 0.5·exp(d) (d ≤ 0), 1 − 0.5·exp(−d) (d > 0).
-        g_up = torch.where(up <= 0, 0.5 * torch.exp(up.clamp(max=0)), 1 - 0.5 * torch.exp(-up.clamp(min=0)))
-        g_lo = 0.5 * torch.exp(lo.clamp(max=0))
-        lik = (g_up - g_lo).clamp_min(1e-9)
-        return -(torch.log2(lik)).sum()
+        return laplace_bits(y_tilde - mu, delta, b)
+
+
+def laplace_bits(c: torch.Tensor, delta: float, b: torch.Tensor) -> torch.Tensor:
+    """Total bits of centred values c under Laplace(0, b) over bins of width Δ (b broadcasts)."""
+    # Evaluate on the lower side of the median so the difference never cancels: F(x) = 1 − F(−x).
+    c = -c.abs()
+    up = (c + delta / 2) / b
+    lo = (c - delta / 2) / b
+    # Lower-tail CDF G(d) = 0.5·exp(d) (d ≤ 0), 1 − 0.5·exp(−d) (d > 0).
+    g_up = torch.where(up <= 0, 0.5 * torch.exp(up.clamp(max=0)), 1 - 0.5 * torch.exp(-up.clamp(min=0)))
+    g_lo = 0.5 * torch.exp(lo.clamp(max=0))
+    lik = (g_up - g_lo).clamp_min(1e-9)
+    return -(torch.log2(lik)).sum()
 
 
 class Discriminator(nn.Module):

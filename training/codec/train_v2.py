@@ -30,7 +30,7 @@ import torch
 from . import hyperprior as H
 from . import model as M
 from .metrics import ms_ssim
-from .train import DEFAULT_DELTAS, Crops
+from .train import DEFAULT_DELTAS, Crops, save
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 RENDER_TRAIN = REPO / "training" / "data" / "cache" / "render" / "train"
@@ -93,13 +93,6 @@ def loss_terms(codec: H.HyperCodec, x: torch.Tensor, delta: float, args) -> dict
     dist = (1 - mss) + args.l1_weight * l1 + args.chroma_weight * l1c
     return {"x_hat": x_hat, "bpp_y": bpp_y, "bpp_z": bpp_z, "ms_ssim": mss, "dist": dist,
             "loss": bpp_y + bpp_z + args.lam / delta * dist}
-
-
-def save(path: str, codec, disc, opt_g, opt_d, step: int, wall: float, args) -> None:
-    tmp = path + ".tmp"
-    torch.save({"codec": codec.state_dict(), "disc": disc.state_dict(), "opt_g": opt_g.state_dict(),
-                "opt_d": opt_d.state_dict(), "step": step, "wall_s": wall, "args": vars(args)}, tmp)
-    os.replace(tmp, path)
 
 
 def main(argv=None) -> int:
@@ -194,9 +187,9 @@ def main(argv=None) -> int:
             acc = dict.fromkeys(acc, 0.0)
             acc["n"] = 0
         if time.time() - last_ckpt >= args.ckpt_every:
-            save(ckpt_path, codec, disc, opt_g, opt_d, step, wall, args)
+            save(ckpt_path, codec, disc, opt_g, opt_d, step, wall, {}, args)
             last_ckpt = time.time()
-    save(ckpt_path, codec, disc, opt_g, opt_d, step, wall0 + time.time() - start, args)
+    save(ckpt_path, codec, disc, opt_g, opt_d, step, wall0 + time.time() - start, {}, args)
     log.close()
     print(f"done: {step} steps, checkpoint {ckpt_path}", flush=True)
     return 0
