@@ -114,6 +114,9 @@ def main(argv=None):
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--resume", action="store_true", help="continue from OUT/last.pt if present")
+    ap.add_argument("--keep-evals", action="store_true",
+                    help="also keep the weights of every evaluated step (OUT/step_NNNNNN.pt), so a "
+                         "checkpoint can be chosen on the validation history afterwards")
     ap.add_argument("--smoke", action="store_true", help="3 steps, batch 2, no eval (for CI)")
     ap.add_argument("--log-every", type=int, default=20)
     ap.add_argument("--save-every", type=int, default=200)
@@ -215,6 +218,9 @@ def main(argv=None):
                 f.write(json.dumps(row) + "\n")
             print("eval " + json.dumps(row), flush=True)
             save_checkpoint(last, model, opt, step, train_seconds, history)
+            if args.keep_evals:
+                save_checkpoint(args.out / f"step_{step:06d}.pt", model, {}, step, train_seconds,
+                                history)
     save_checkpoint(last, model, opt, step, train_seconds, history)
     print(f"done: step {step}, {train_seconds / 60:.1f} min trained, checkpoint {last}", flush=True)
     return 0
