@@ -6,7 +6,9 @@
 //   LibTorch vs OpenCV DNN (the benchmark that picks the server's default backend)
 //   batch 4 vs batch 1 on LibTorch (what dynamic batching buys on this CPU)
 //   decode+detect vs detect alone (the decoder's share)
-// Intra-op threads: EDGEGRASP_BENCH_THREADS (default 2, the target machine's cores).
+// Intra-op threads: EDGEGRASP_BENCH_THREADS (default 2, the target machine's cores). Detector:
+// EDGEGRASP_BENCH_DETECTOR, an exported detector folder (default models/detector), for comparing
+// backbones (the capacity study of models/detector/MODEL_CARD.md).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -84,7 +86,8 @@ Stack& stack(const std::string& kind) {
   dec.graphs[static_cast<std::size_t>(ei::Graph::kDecoder)] = {
       (kSrc / ("models/codec/decoder_1" + ext)).string(), {"latent"}, {"rgb"}};
   s.decoder = ei::make_backend(dec);
-  const fs::path dd = kSrc / "models/detector";
+  const char* detector_dir = std::getenv("EDGEGRASP_BENCH_DETECTOR");
+  const fs::path dd = detector_dir != nullptr ? fs::path(detector_dir) : kSrc / "models/detector";
   ei::BackendOptions det;
   det.kind = kind;
   det.threads = threads();

@@ -38,7 +38,7 @@ def find_eval_binary() -> str:
 
 
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:
-    files = sorted(folder.glob("pcd*r.png"))[:limit]
+    files = sorted(folder.rglob("pcd*r.png"))[:limit]  # rendered sets are chunked
     if not files:
         raise FileNotFoundError(f"no pcd*r.png in {folder}")
     return files
