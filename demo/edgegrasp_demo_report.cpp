@@ -22,11 +22,11 @@
 
 #include "draw_grasp.hpp"
 #include "edgegrasp/detect/rect_metric.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
 namespace fs = std::filesystem;
 namespace det = edgegrasp::detect;
-namespace scene = edgegrasp::hal::sim::scene;
+namespace scene = edgegrasp::sim;
 using json = nlohmann::json;
 
 namespace {

@@ -10,9 +10,6 @@ target_include_directories(edgegrasp_hal PUBLIC include)
 target_compile_features(edgegrasp_hal PUBLIC cxx_std_20)
 target_link_libraries(edgegrasp_hal PRIVATE edgegrasp::warnings)
 
-# The synthetic scene generator (simulation data for training and the synthetic camera) first:
-# the sim camera wraps it.
-add_subdirectory(sim/scene)
 foreach(backend IN ITEMS sim canopen linux emulator tools)
   add_subdirectory(${backend})
 endforeach()

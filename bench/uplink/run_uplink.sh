@@ -34,7 +34,7 @@ A72_GMACS=${A72_GMACS:-12}
 AUTO_POINT=${AUTO_POINT:-1}
 EDGE=$BUILD/edge_fw/app/edgegrasp-edge
 SERVER=$BUILD/server/app/edgegrasp-server
-SCENES_BIN=$BUILD/hal/sim/scene/edgegrasp-scenes
+SCENES_BIN=$BUILD/sim/edgegrasp-scenes
 for b in "$EDGE" "$SERVER" "$SCENES_BIN"; do [ -x "$b" ] || { echo "missing $b (build the release preset)" >&2; exit 1; }; done
 PY=/usr/bin/python3
 CG=/sys/fs/cgroup/cpu/edgegrasp-uplink-edge

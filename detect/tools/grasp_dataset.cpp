@@ -6,11 +6,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
 
 namespace edgegrasp::detect::tools {
 
-namespace scene = edgegrasp::hal::sim::scene;
+namespace scene = edgegrasp::sim;
 
 std::vector<LabelledImage> load_cornell_folder(const std::filesystem::path& dir) {
   if (!std::filesystem::is_directory(dir))

@@ -12,7 +12,7 @@ using namespace std::chrono_literals;
 
 TEST(SceneCamera, Capture_DeterministicFramesWithGroundTruth) {
   VirtualClock clock;
-  scene::SceneConfig config;
+  ::edgegrasp::sim::SceneConfig config;
   config.width = 64;
   config.height = 64;
   SceneCamera a(config, 7, clock);
@@ -38,7 +38,7 @@ TEST(SceneCamera, Capture_DeterministicFramesWithGroundTruth) {
 
 TEST(SceneCamera, Construct_BadConfigThrows) {
   VirtualClock clock;
-  scene::SceneConfig config;
+  ::edgegrasp::sim::SceneConfig config;
   config.width = 0;
   EXPECT_THROW(SceneCamera(config, 1, clock), std::invalid_argument);
 }

@@ -1,6 +1,6 @@
 """Grasp rectangles: Cornell corners <-> (cx, cy, w, h, angle), angle bins, boxes.
 
-Conventions (the same as hal/sim/scene and detect/):
+Conventions (the same as sim/ and detect/):
 - image axes x right, y down; angle in radians in [-pi/2, pi/2) is the direction of the opening;
 - Cornell corners p0..p3: p0->p1 runs along the opening (length w), p1->p2 along a plate (h);
 - the detector's box for a grasp is the unrotated rectangle (cx -+ w/2, cy -+ h/2); its class is

@@ -42,9 +42,7 @@
 #include "edgegrasp/hal/linux/v4l2_camera.hpp"
 #include "edgegrasp/hal/sim/file_camera.hpp"
 #include "edgegrasp/hal/sim/memory_can_bus.hpp"
-#ifdef EDGEGRASP_HAL_HAVE_SCENE_CAMERA
 #include "edgegrasp/hal/sim/scene_camera.hpp"
-#endif
 
 namespace app = edgegrasp::edge_fw::app;
 namespace calib = edgegrasp::edge_fw::calib;
@@ -122,17 +120,13 @@ std::optional<double> table_accuracy(const nlohmann::json& table, const std::str
 std::unique_ptr<hal::Camera> open_camera(const Options& o, const hal::Clock& clock) {
   std::string error;
   if (o.camera == "synthetic") {
-#ifdef EDGEGRASP_HAL_HAVE_SCENE_CAMERA
-    hal::sim::scene::SceneConfig sc;
+    edgegrasp::sim::SceneConfig sc;
     sc.width = o.width;
     sc.height = o.height;
-    if (!hal::sim::scene::parse_object_range(o.objects, sc)) {
+    if (!edgegrasp::sim::parse_object_range(o.objects, sc)) {
       throw std::runtime_error("--objects wants A-B (e.g. 1-5), got '" + o.objects + "'");
     }
     return std::make_unique<hal::sim::SceneCamera>(sc, o.seed, clock);
-#else
-    throw std::runtime_error("this build has no synthetic camera (hal/sim/scene)");
-#endif
   }
   if (o.camera.rfind("file:", 0) == 0) {
     auto cam = hal::sim::FileCamera::open(o.camera.substr(5), clock, o.camera_loop, error);

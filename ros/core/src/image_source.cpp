@@ -2,9 +2,7 @@
 
 #include "edgegrasp/hal/clock.hpp"
 #include "edgegrasp/hal/sim/file_camera.hpp"
-#ifdef EDGEGRASP_HAL_HAVE_SCENE_CAMERA
 #include "edgegrasp/hal/sim/scene_camera.hpp"
-#endif
 
 namespace edgegrasp::ros_core {
 
@@ -43,11 +41,10 @@ class HalSource final : public ImageSource {
 std::unique_ptr<ImageSource> ImageSource::open(const ImageSourceConfig& config,
                                                std::string& error) {
   if (config.source == "synthetic") {
-#ifdef EDGEGRASP_HAL_HAVE_SCENE_CAMERA
-    hal::sim::scene::SceneConfig sc;
+    edgegrasp::sim::SceneConfig sc;
     sc.width = config.width;
     sc.height = config.height;
-    if (!hal::sim::scene::parse_object_range(config.objects, sc)) {
+    if (!edgegrasp::sim::parse_object_range(config.objects, sc)) {
       error = "objects wants A-B (e.g. 1-3), got '" + config.objects + "'";
       return nullptr;
     }
@@ -58,10 +55,6 @@ std::unique_ptr<ImageSource> ImageSource::open(const ImageSourceConfig& config,
       error = e.what();
       return nullptr;
     }
-#else
-    error = "this build has no synthetic camera (hal/sim/scene)";
-    return nullptr;
-#endif
   }
   auto cam = hal::sim::FileCamera::open(config.source, HalSource::clock, config.loop, error);
   if (!cam) return nullptr;

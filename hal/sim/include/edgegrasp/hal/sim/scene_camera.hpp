@@ -6,26 +6,26 @@
 
 #include "edgegrasp/hal/camera.hpp"
 #include "edgegrasp/hal/clock.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
 namespace edgegrasp::hal::sim {
 
 class SceneCamera final : public Camera {
  public:
   /// Throws std::invalid_argument (from the generator) for a config that cannot make scenes.
-  SceneCamera(scene::SceneConfig config, uint64_t base_seed, const Clock& clock);
+  SceneCamera(::edgegrasp::sim::SceneConfig config, uint64_t base_seed, const Clock& clock);
 
   CameraFormat format() const override;
   CameraResult capture(std::span<uint8_t> rgb, FrameInfo& info) override;
   /// The scene behind the last captured frame (objects, mask, ground-truth grasps).
-  const scene::Scene& last_scene() const { return scene_; }
+  const ::edgegrasp::sim::Scene& last_scene() const { return scene_; }
 
  private:
-  scene::SceneConfig config_;
+  ::edgegrasp::sim::SceneConfig config_;
   uint64_t base_seed_;
   const Clock& clock_;
   uint64_t sequence_ = 0;
-  scene::Scene scene_;
+  ::edgegrasp::sim::Scene scene_;
 };
 
 }  // namespace edgegrasp::hal::sim

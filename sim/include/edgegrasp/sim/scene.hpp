@@ -7,11 +7,11 @@
 #include <string_view>
 #include <vector>
 
-#include "edgegrasp/hal/sim/scene/geometry.hpp"
-#include "edgegrasp/hal/sim/scene/grasp_rect.hpp"
-#include "edgegrasp/hal/sim/scene/image.hpp"
+#include "edgegrasp/sim/geometry.hpp"
+#include "edgegrasp/sim/grasp_rect.hpp"
+#include "edgegrasp/sim/image.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 enum class ShapeKind { kBox, kCylinder, kBar, kLShape, kPolygon };
 std::string_view to_string(ShapeKind kind);
@@ -52,4 +52,4 @@ Scene generate_scene(const SceneConfig& config, std::uint64_t seed);
 // config untouched, unless both are whole numbers and nothing else is in the text.
 bool parse_object_range(std::string_view text, SceneConfig& config);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/hal/sim/scene/grasp_rect.hpp"
+#include "edgegrasp/sim/grasp_rect.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 std::string format_cornell_rectangles(const std::vector<GraspRect>& grasps);
 // Parses rectangles back; object ids are 0. Rectangles with a NaN coordinate (they occur in the
@@ -19,4 +19,4 @@ GraspRect rect_from_corners(const std::array<Vec2, 4>& corners);
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 std::string read_text_file(const std::filesystem::path& path);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

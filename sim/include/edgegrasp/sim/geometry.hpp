@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 struct Vec2 {
   double x = 0.0;
@@ -59,4 +59,4 @@ std::optional<Chord> clip_line(const ConvexPolygon& poly, Vec2 p, Vec2 d);
 std::array<Vec2, 4> rotated_rect(Vec2 c, double along, double across, double angle);
 ConvexPolygon to_polygon(const std::array<Vec2, 4>& corners);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

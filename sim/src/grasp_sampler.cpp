@@ -1,11 +1,11 @@
-#include "edgegrasp/hal/sim/scene/grasp_sampler.hpp"
+#include "edgegrasp/sim/grasp_sampler.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <optional>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 double wrap_half_turn(double angle) {
   double a = std::fmod(angle + 0.5 * std::numbers::pi, std::numbers::pi);
@@ -165,4 +165,4 @@ std::vector<GraspRect> sample_grasps(std::span<const SceneObject> objects, std::
   return kept;
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

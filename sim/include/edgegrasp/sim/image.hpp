@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 struct RgbImage {
   int width = 0;
@@ -17,4 +17,4 @@ struct LabelImage {
   std::vector<std::uint8_t> labels;  // row-major; 0 = table, k = object id k (1-based)
 };
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -4,7 +4,7 @@
 // standard library; this draws from SplitMix64 and maps bits to numbers itself.
 #include <cstdint>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 class Rng {
  public:
@@ -38,4 +38,4 @@ inline std::uint64_t derive_seed(std::uint64_t base, std::uint64_t index) {
   return mix.next_u64();
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

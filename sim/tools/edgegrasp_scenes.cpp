@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "cornell_writer.hpp"
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
-#include "edgegrasp/hal/sim/scene/rng.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
+#include "edgegrasp/sim/rng.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace scene = edgegrasp::hal::sim::scene;
+namespace scene = edgegrasp::sim;
 
 namespace {
 

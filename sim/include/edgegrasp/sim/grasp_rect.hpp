@@ -2,9 +2,9 @@
 // A parallel-plate grasp as an oriented rectangle, the Cornell dataset's representation.
 #include <array>
 
-#include "edgegrasp/hal/sim/scene/geometry.hpp"
+#include "edgegrasp/sim/geometry.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 struct GraspRect {
   Vec2 centre;
@@ -21,4 +21,4 @@ struct GraspRect {
 // Wraps an angle into [-pi/2, pi/2): a grasp and its 180-degree turn are the same grasp.
 double wrap_half_turn(double angle);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -1,11 +1,11 @@
-#include "edgegrasp/hal/sim/scene/geometry.hpp"
+#include "edgegrasp/sim/geometry.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-namespace s = edgegrasp::hal::sim::scene;
+namespace s = edgegrasp::sim;
 
 TEST(SceneGeometry, ConvexHull_DropsInteriorPointsAndIsPositive) {
   const auto hull = s::convex_hull({{0, 0}, {4, 0}, {4, 4}, {0, 4}, {2, 2}, {1, 3}});

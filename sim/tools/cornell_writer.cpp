@@ -7,9 +7,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 std::string cornell_stem(int index) {
   char name[32];
@@ -38,4 +38,4 @@ void write_cornell_sample(const std::filesystem::path& dir, int index, const Sce
   write_text_file(dir / (stem + "cobj.txt"), ids);
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

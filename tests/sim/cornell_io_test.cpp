@@ -1,4 +1,4 @@
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,9 +7,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace s = edgegrasp::hal::sim::scene;
+namespace s = edgegrasp::sim;
 
 TEST(CornellIo, RoundTrip_GeneratedScenePreservesEveryRectangle) {
   // Given a generated scene, when its rectangles go through a cpos file and back,

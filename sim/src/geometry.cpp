@@ -1,10 +1,10 @@
-#include "edgegrasp/hal/sim/scene/geometry.hpp"
+#include "edgegrasp/sim/geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 double signed_area(std::span<const Vec2> poly) {
   double twice = 0.0;
@@ -144,4 +144,4 @@ ConvexPolygon to_polygon(const std::array<Vec2, 4>& corners) {
   return poly;
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -6,10 +6,10 @@
 #include <set>
 #include <stdexcept>
 
-#include "edgegrasp/hal/sim/scene/rng.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/rng.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace s = edgegrasp::hal::sim::scene;
+namespace s = edgegrasp::sim;
 
 namespace {
 

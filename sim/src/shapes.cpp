@@ -1,10 +1,10 @@
-#include "edgegrasp/hal/sim/scene/shapes.hpp"
+#include "edgegrasp/sim/shapes.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 namespace {
 
@@ -131,4 +131,4 @@ SceneObject make_object(ShapeKind kind, Vec2 centre, double max_opening, Rng& rn
   return obj;
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

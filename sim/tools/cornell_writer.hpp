@@ -6,11 +6,11 @@
 //   pcdNNNNmask.png  8-bit object ids per pixel (0 = table)
 #include <filesystem>
 
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 std::string cornell_stem(int index);  // "pcd0007" (at least four digits)
 void write_cornell_sample(const std::filesystem::path& dir, int index, const Scene& scene);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

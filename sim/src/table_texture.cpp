@@ -4,7 +4,7 @@
 #include <cmath>
 #include <numbers>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 namespace {
 
@@ -153,4 +153,4 @@ void draw_table(const SceneConfig& config, Rng& rng, RgbImage& image) {
   }
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

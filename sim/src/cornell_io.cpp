@@ -1,4 +1,4 @@
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 std::string format_cornell_rectangles(const std::vector<GraspRect>& grasps) {
   std::string out;
@@ -87,4 +87,4 @@ std::string read_text_file(const std::filesystem::path& path) {
   return ss.str();
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

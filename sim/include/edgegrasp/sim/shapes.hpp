@@ -1,12 +1,12 @@
 #pragma once
 // Random object footprints (as seen from above) for the scene generator.
-#include "edgegrasp/hal/sim/scene/rng.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/rng.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 // A random object of the given kind centred at `centre`, sized so that it stays graspable by a
 // gripper opening `max_opening` in at least one direction.
 SceneObject make_object(ShapeKind kind, Vec2 centre, double max_opening, Rng& rng);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -3,10 +3,10 @@
 #include <span>
 #include <vector>
 
-#include "edgegrasp/hal/sim/scene/rng.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/rng.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 // Grasps of objects[index]: chords along each edge normal of its parts whose two contact normals
 // lie within the friction cone of the closing line (antipodal), that fit the gripper, whose plates
@@ -15,4 +15,4 @@ namespace edgegrasp::hal::sim::scene {
 std::vector<GraspRect> sample_grasps(std::span<const SceneObject> objects, std::size_t index,
                                      const SceneConfig& config, Rng& rng);
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim

@@ -1,4 +1,4 @@
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -7,11 +7,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "edgegrasp/hal/sim/scene/grasp_sampler.hpp"
-#include "edgegrasp/hal/sim/scene/shapes.hpp"
+#include "edgegrasp/sim/grasp_sampler.hpp"
+#include "edgegrasp/sim/shapes.hpp"
 #include "table_texture.hpp"
 
-namespace edgegrasp::hal::sim::scene {
+namespace edgegrasp::sim {
 
 namespace {
 
@@ -265,4 +265,4 @@ bool parse_object_range(std::string_view text, SceneConfig& config) {
   return true;
 }
 
-}  // namespace edgegrasp::hal::sim::scene
+}  // namespace edgegrasp::sim
