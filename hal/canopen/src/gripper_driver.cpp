@@ -202,8 +202,8 @@ void GripperDriver::handle_tpdo(uint16_t sw, int32_t position, TimePoint now) {
     return;
   }
   if (phase_ == Phase::kAwaitAck && (sw & cia402::kSwSetpointAck) != 0) {
+    phase_ = Phase::kAwaitReached;  // first: a refused answer's fault must stay
     send_rpdo(kCwMoveAcked, move_target_);
-    phase_ = Phase::kAwaitReached;
   } else if (phase_ == Phase::kAwaitReached && (sw & cia402::kSwSetpointAck) == 0 &&
              (sw & cia402::kSwTargetReached) != 0) {
     phase_ = (sw & cia402::kSwObjectHeld) != 0 ? Phase::kHolding : Phase::kIdle;

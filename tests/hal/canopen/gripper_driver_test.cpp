@@ -470,6 +470,29 @@ TEST_F(GripperDriverTest, RpdoRefusedByTheBus_FaultsOnceAsCommunicationLost) {
   EXPECT_EQ(driver->state().mode, GripperMode::kFault);
 }
 
+// Given a set-point waiting for its acknowledgement and a transmit backlog one frame short of its
+// 32, when the drive acknowledges and the answer (bit 4 low) is the frame the bus refuses, then the
+// driver stays faulted: the handshake does not carry on as if the frame had gone out.
+TEST_F(GripperDriverTest, AckAnswerRefusedByTheBus_StaysFaulted) {
+  bring_up();
+  master->set_tx_ready(false);
+  ASSERT_EQ(driver->open(0.040, clock.now()), GripperResult::kAccepted);  // 1 frame queued
+  for (int i = 0; i < 15; ++i) {  // bit 4 low, then high again: 2 frames each, 31 queued
+    ASSERT_EQ(driver->open(0.040, clock.now()), GripperResult::kAccepted) << i;
+  }
+  // Bit 4 low takes the last slot; the force SDO is refused, nothing else changes.
+  ASSERT_EQ(driver->close(10.0, clock.now()), GripperResult::kBusy);
+  ASSERT_EQ(driver->state().fault, GripperFault::kNone);
+  send("18A#271010270000");  // set-point acknowledged
+  EXPECT_EQ(driver->poll(clock.now()), Error::kBusError);
+  EXPECT_EQ(driver->state().mode, GripperMode::kFault);
+  EXPECT_EQ(driver->state().fault, GripperFault::kCommunicationLost);
+  send("18A#2704409C0000");  // target reached: no longer acted on
+  driver->poll(clock.now());
+  EXPECT_EQ(driver->state().mode, GripperMode::kFault);
+  EXPECT_EQ(driver->last_error(), Error::kBusError);
+}
+
 TEST_F(GripperDriverTest, BusOff_ErrorFrameFaults) {
   bring_up();
   master->set_error_frames(true);
