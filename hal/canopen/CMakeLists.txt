@@ -11,6 +11,7 @@ add_library(edgegrasp_hal_canopen
   src/gripper_config.cpp
   src/bringup_script.cpp
   src/cia402_enabler.cpp
+  src/motion_command.cpp
   src/gripper_driver.cpp)
 add_library(edgegrasp::hal_canopen ALIAS edgegrasp_hal_canopen)
 target_include_directories(edgegrasp_hal_canopen PUBLIC include)
