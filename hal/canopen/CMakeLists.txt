@@ -12,6 +12,7 @@ add_library(edgegrasp_hal_canopen
   src/bringup_script.cpp
   src/cia402_enabler.cpp
   src/motion_command.cpp
+  src/supervisor.cpp
   src/gripper_driver.cpp)
 add_library(edgegrasp::hal_canopen ALIAS edgegrasp_hal_canopen)
 target_include_directories(edgegrasp_hal_canopen PUBLIC include)

@@ -7,5 +7,7 @@ edgegrasp_add_test(hal_canopen_cia402_enabler_test SOURCES cia402_enabler_test.c
                    LIBS edgegrasp::hal_canopen)
 edgegrasp_add_test(hal_canopen_motion_command_test SOURCES motion_command_test.cpp
                    LIBS edgegrasp::hal_canopen edgegrasp::hal_sim)
+edgegrasp_add_test(hal_canopen_supervisor_test SOURCES supervisor_test.cpp
+                   LIBS edgegrasp::hal_canopen)
 edgegrasp_add_test(hal_canopen_gripper_driver_test SOURCES gripper_driver_test.cpp
                    LIBS edgegrasp::hal_canopen edgegrasp::hal_sim)
