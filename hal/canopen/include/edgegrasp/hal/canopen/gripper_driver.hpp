@@ -5,11 +5,16 @@
 // it drains the bus (frames are only copied there), advances SDO transfers, the bring-up and the
 // CiA 402 state machine, and checks heartbeat, watchdog and set-point timeouts.
 //
-// Bring-up (start()): SDO read 0x1000 (must be CiA 402; a node that is not is left untouched);
-// NMT pre-operational; 0x1017 heartbeat;
-// RPDO1 = controlword 0x6040 + target 0x607A; TPDO1 = statusword 0x6041 + actual 0x6064 (event
-// driven, event timer); 0x6060 = 1 and 0x6061 checked; 0x6081 velocity; read 0x6064; NMT start;
-// then shutdown / switch on / enable operation over RPDO1 as the statusword advances.
+// A thin composition of four parts, each owning one concern:
+// - BringUpScript (start()): SDO read 0x1000 (must be CiA 402; a node that is not is left
+//   untouched); NMT pre-operational; 0x1017 heartbeat; RPDO1 = controlword 0x6040 + target 0x607A;
+//   TPDO1 = statusword 0x6041 + actual 0x6064 (event driven, event timer); 0x6060 = 1 and 0x6061
+//   checked; 0x6081 velocity; read 0x6064; NMT start;
+// - Cia402Enabler: then shutdown / switch on / enable operation over RPDO1 as the statusword
+//   advances;
+// - MotionCommand: the force write before a close and the set-point handshake of each move;
+// - Supervisor: heartbeat consumer, EMCY and the command watchdog.
+// The parts report faults; raise() is the one place that acts on them.
 //
 // Safety: commands are clamped to the configured limits; a command whose observation is older
 // than max_command_age is refused; fault, EMCY or heartbeat loss send a quick stop at once; a
@@ -17,15 +22,18 @@
 // fault reset (0x0080) and re-enables, and redoes the whole bring-up after communication loss.
 #include <cstdint>
 #include <string>
-#include <vector>
 
 #include "edgegrasp/hal/can_bus.hpp"
+#include "edgegrasp/hal/canopen/bringup_script.hpp"
 #include "edgegrasp/hal/canopen/cia402.hpp"
+#include "edgegrasp/hal/canopen/cia402_enabler.hpp"
 #include "edgegrasp/hal/canopen/error.hpp"
+#include "edgegrasp/hal/canopen/fault.hpp"
 #include "edgegrasp/hal/canopen/gripper_config.hpp"
-#include "edgegrasp/hal/canopen/heartbeat_consumer.hpp"
+#include "edgegrasp/hal/canopen/motion_command.hpp"
 #include "edgegrasp/hal/canopen/pdo_mapping.hpp"
 #include "edgegrasp/hal/canopen/sdo_client.hpp"
+#include "edgegrasp/hal/canopen/supervisor.hpp"
 #include "edgegrasp/hal/canopen/transmitter.hpp"
 #include "edgegrasp/hal/gripper.hpp"
 
@@ -55,7 +63,7 @@ class GripperDriver final : public Gripper {
   uint8_t last_abort_sub() const { return sdo_.abort_sub(); }
   /// The value read that made bring-up refuse the node: 0x1000 for kWrongDeviceType, 0x6061 for
   /// kModeNotAccepted.
-  uint32_t refused_value() const { return refused_value_; }
+  uint32_t refused_value() const { return script_.refused_value(); }
   /// last_error() with what was read or named, for people: "0x1000 = 0x00000191 (profile 401,
   /// expected 402)", "0x6081:00 aborted 0x06090030 (invalid value for parameter)"; empty when
   /// the error has no detail.
@@ -70,45 +78,37 @@ class GripperDriver final : public Gripper {
  private:
   enum class Phase : uint8_t {
     kOffline,
-    kConfiguring,  // running the SDO script
-    kEnabling,     // walking the CiA 402 state machine to Operation enabled
-    kIdle,
-    kSettingForce,  // SDO write of 0x6072 before a close
-    kAwaitAck,      // new set-point sent, waiting for statusword bit 12
-    kAwaitReached,  // bit 4 cleared, waiting for target reached
-    kHolding,
+    kConfiguring,   // script_ runs
+    kEnabling,      // enabler_ walks the CiA 402 state machine to Operation enabled
+    kOperational,   // enabled; motion_ has the move
     kFaultReading,  // reading 0x603F after a drive fault
     kFault,
   };
 
-  struct ScriptStep {
-    enum class Kind : uint8_t { kWrite, kReadDeviceType, kReadMode, kReadPosition };
-    Kind kind = Kind::kWrite;
-    SdoWrite sdo;
-  };
-
-  GripperResult command_move(int32_t target, TimePoint observed_at, bool closing, uint16_t force);
-  void begin_move(TimePoint now);
+  void raise(const Fault& fault);
   void send_rpdo(uint16_t controlword, int32_t target);
-  void raise(Error error, GripperFault fault, uint16_t code, TimePoint now, bool quick_stop);
   void handle_frame(const CanFrame& frame, TimePoint now);
   void handle_tpdo(uint16_t sw, int32_t position, TimePoint now);
-  void step_script(TimePoint now);
-  void step_enabling(TimePoint now);
+  void drive_fault(TimePoint now);
+  void script_step(BringUpScript::Status status, TimePoint now);
   void check_timers(TimePoint now);
+  Supervisor::Watch watch() const;
+  GripperResult command_move(int32_t target, TimePoint observed_at, bool closing, uint16_t force);
+  void begin_move(TimePoint now);
   GripperResult refuse(Error error, GripperResult result);
 
   Transmitter tx_;
   const Clock& clock_;
   GripperConfig config_;
   SdoClient sdo_;
-  HeartbeatConsumer heartbeat_;
   PdoConfig rpdo_;
   PdoConfig tpdo_;
+  BringUpScript script_;
+  Cia402Enabler enabler_;
+  MotionCommand motion_;
+  Supervisor supervisor_;
 
   Phase phase_ = Phase::kOffline;
-  std::vector<ScriptStep> script_;
-  std::size_t script_pos_ = 0;
   Error error_this_poll_ = Error::kNone;
   Error last_error_ = Error::kNone;
   GripperFault fault_ = GripperFault::kNone;
@@ -116,16 +116,9 @@ class GripperDriver final : public Gripper {
   uint16_t statusword_ = 0;
   int32_t actual_position_ = 0;
   uint16_t last_controlword_ = 0;
-  uint16_t enable_sent_for_ = 0xFFFF;  // statusword state bits the last enabling step answered
-  TimePoint phase_deadline_{};
-  TimePoint motion_deadline_{};
-  bool fault_reset_pending_ = false;
   bool need_full_bringup_ = true;  // communication or configuration was lost
   bool rpdo_ready_ = false;        // RPDO1 is configured and the node operational
-  // The move waiting in kSettingForce / being executed.
-  int32_t move_target_ = 0;
   uint64_t clamped_ = 0;
-  uint32_t refused_value_ = 0;
 };
 
 }  // namespace edgegrasp::hal::canopen
