@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .model_file import EntropyTable
@@ -70,3 +72,44 @@ def tables_from_latents(latents: list[np.ndarray], **kw) -> list[EntropyTable]:
     c = latents[0].shape[-1]
     flat = np.concatenate([lt.reshape(-1, c) for lt in latents], axis=0)
     return [table_from_values(flat[:, ch], **kw) for ch in range(c)]
+
+
+# Codec v2 (hyperprior): one fixed table per Laplace scale, indexed per symbol (rans.encode_indexed).
+LAPLACE_TAIL = 2.0 ** -12  # a table's in-range interval leaves at most this mass to its escape
+_MASS_SCALE = 1 << 48  # masses → integer counts for freqs_from_counts (float maths only up to here)
+
+
+def laplace_range(b: float, tail: float = LAPLACE_TAIL) -> int:
+    """The half-width R of Laplace(0, b)'s table: the smallest R ≥ 1 whose mass beyond the bins of
+    −R … R, exp(−(R + 0.5) / b), is ≤ `tail`, capped at 127 (so the table is −R … R within int8)."""
+    if not b > 0:
+        raise ValueError(f"Laplace scale must be > 0, got {b}")
+    r = max(1, math.ceil(b * math.log(1.0 / tail) - 0.5))
+    while r > 1 and math.exp(-(r - 0.5) / b) <= tail:  # ceil may overshoot by rounding
+        r -= 1
+    return min(r, 127)
+
+
+def laplace_table(b: float, tail: float = LAPLACE_TAIL) -> EntropyTable:
+    """The section 3 table of Laplace(0, b) over integer bins [v − 0.5, v + 0.5] for v = −R … R
+    (`laplace_range`); the escape gets the mass outside, exp(−(R + 0.5) / b). The masses are
+    rounded to integer counts (× 2^48) and quantised by `freqs_from_counts` (every f ≥ 1), so the
+    table is integers once built; build it once offline and ship it, never rebuild it at run time.
+    """
+    r = laplace_range(b, tail)
+    mass = []
+    for v in range(-r, r + 1):
+        a = abs(v)
+        if a == 0:
+            m = -math.expm1(-0.5 / b)
+        else:  # 0.5·(e^{−(a−0.5)/b} − e^{−(a+0.5)/b}) without cancellation
+            m = 0.5 * math.exp(-(a - 0.5) / b) * -math.expm1(-1.0 / b)
+        mass.append(m)
+    mass.append(math.exp(-(r + 0.5) / b))  # both tails: 2 · 0.5 · e^{−(R+0.5)/b}
+    counts = [int(round(m * _MASS_SCALE)) for m in mass]
+    return EntropyTable(-r, freqs_from_counts(counts))
+
+
+def laplace_tables(scales) -> list[EntropyTable]:
+    """One `laplace_table` per scale, in order: table k codes the symbols whose scale index is k."""
+    return [laplace_table(float(b)) for b in scales]

@@ -50,6 +50,15 @@ def scale_table() -> torch.Tensor:
     return b.float()
 
 
+def scale_tables() -> list:
+    """The SCALE_LEVELS rANS tables of section 3, table k for Laplace(0, b_k) of `scale_table()`
+    (entropy_tables.laplace_table on the float32 b_k): integers, built once offline and shipped
+    (tests/data/entropy/indexed/ holds them; training/codec/golden_indexed.py writes them)."""
+    from .entropy_tables import laplace_tables
+
+    return laplace_tables(scale_table().tolist())
+
+
 def scale_index(v: torch.Tensor) -> torch.Tensor:
     """int8 codes v (as float or int) → table indices k = (v + 128) >> 2, in [0, SCALE_LEVELS)."""
     return torch.div(v.round().clamp(-128, 127) + 128, 4, rounding_mode="floor").long()

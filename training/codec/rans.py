@@ -124,3 +124,79 @@ def decode(data: bytes, shape: tuple[int, int], tables: list[EntropyTable]) -> n
     if x != RANS_L:
         raise RansError("final state is not 2^16 (corrupt stream)")
     return out.reshape(h, w, c).astype(np.int8)
+
+
+# Indexed coding (codec v2, the scale hyperprior): value i is coded with tables[index[i]] instead of
+# the table of its channel. Values and indices are flat and in the same order (the caller's, NHWC
+# raster order for a latent); value i's one or three symbols come i-th in the forward list, so the
+# state machine, the escape and the byte layout are exactly section 3's. With index[i] = i mod C
+# it is the v1 stream of the same values bit for bit.
+
+
+def symbol_list_indexed(values, indices, tables: list[EntropyTable]) -> list[tuple[int, int]]:
+    """The forward (cum, f) list of int8 `values`, value i coded with tables[indices[i]]."""
+    vals = np.asarray(values, dtype=np.int64).reshape(-1).tolist()
+    idx = np.asarray(indices, dtype=np.int64).reshape(-1).tolist()
+    if len(vals) != len(idx):
+        raise ValueError(f"{len(vals)} values but {len(idx)} table indices")
+    if idx and not 0 <= min(idx) <= max(idx) < len(tables):
+        raise ValueError(f"table index outside 0 … {len(tables) - 1}")
+    cums = [_cum(t) for t in tables]
+    freqs = [t.freqs.tolist() for t in tables]
+    out: list[tuple[int, int]] = []
+    for v, k in zip(vals, idx):
+        if not -128 <= v <= 127:
+            raise ValueError(f"value {v} is not int8")
+        t = tables[k]
+        i = v - t.min_value
+        if 0 <= i < t.n:
+            out.append((cums[k][i], freqs[k][i]))
+        else:
+            out.append((cums[k][t.n], freqs[k][t.n]))
+            u = v & 0xFF
+            out.append(((u >> 4) << 12, NIBBLE_FREQ))
+            out.append(((u & 0xF) << 12, NIBBLE_FREQ))
+    return out
+
+
+def encode_indexed(values, indices, tables: list[EntropyTable]) -> bytes:
+    """int8 values (any shape, flattened) and their table indices → bitstream bytes (even length)."""
+    return encode_symbols(symbol_list_indexed(values, indices, tables))
+
+
+def decode_indexed(data: bytes, indices, tables: list[EntropyTable]) -> np.ndarray:
+    """Bitstream → int8 values [len(indices)], value i decoded with tables[indices[i]]; raises
+    RansError for a corrupt stream and ValueError for an index outside the table set."""
+    idx = np.asarray(indices, dtype=np.int64).reshape(-1).tolist()
+    if idx and not 0 <= min(idx) <= max(idx) < len(tables):
+        raise ValueError(f"table index outside 0 … {len(tables) - 1}")
+    cums = [_cum(t) for t in tables]
+    freqs = [t.freqs.tolist() for t in tables]
+    r = _WordReader(data)
+    x = (r.read() << 16) | r.read()
+
+    def step(start: int, f: int) -> None:
+        nonlocal x
+        x = f * (x >> 16) + (x & 0xFFFF) - start
+        while x < RANS_L:
+            x = (x << 16) | r.read()
+
+    out = np.empty(len(idx), dtype=np.int64)
+    for j, k in enumerate(idx):
+        t, cum = tables[k], cums[k]
+        i = bisect.bisect_right(cum, x & 0xFFFF) - 1
+        step(cum[i], freqs[k][i])
+        if i < t.n:
+            out[j] = t.min_value + i
+            continue
+        u = 0
+        for _ in range(2):
+            nib = (x & 0xFFFF) >> 12
+            step(nib << 12, NIBBLE_FREQ)
+            u = (u << 4) | nib
+        out[j] = u - 256 if u >= 128 else u
+    if r.pos != len(r.words):
+        raise RansError(f"{2 * (len(r.words) - r.pos)} bytes left over after the last symbol")
+    if x != RANS_L:
+        raise RansError("final state is not 2^16 (corrupt stream)")
+    return out.astype(np.int8)
