@@ -32,6 +32,10 @@ std::string_view to_string(Error e) noexcept {
       return "stream has trailing bytes";
     case Error::kStreamBadFinalState:
       return "stream final state is not 2^16";
+    case Error::kIndexCountMismatch:
+      return "table index count is not the value count";
+    case Error::kTableIndexRange:
+      return "table index is not below the table count";
   }
   return "unknown entropy error";
 }

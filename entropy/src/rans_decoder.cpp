@@ -1,5 +1,7 @@
 #include "edgegrasp/entropy/rans_decoder.hpp"
 
+#include "edgegrasp/entropy/rans_indexed.hpp"
+
 #include <algorithm>
 
 namespace edgegrasp::entropy {
@@ -34,14 +36,11 @@ bool advance(std::uint32_t& x, std::uint32_t cum, std::uint32_t f, ForwardReader
   return true;
 }
 
-}  // namespace
-
-DecodeResult rans_decode(std::span<const std::uint8_t> stream, const CodingTables& tables,
-                         std::span<std::int8_t> out) noexcept {
-  if (tables.empty()) return {Error::kNoChannels, 0};
-  if (stream.size() % 2 != 0) return {Error::kStreamOddLength, 0};
-  const std::size_t channels = tables.channels();
-  if (out.size() % channels != 0) return {Error::kSymbolCountMismatch, 0};
+// Section 3's decoder into `out`; table_of(i) is value i's table, or nullptr to stop at i with
+// kTableIndexRange.
+template <typename TableOf>
+DecodeResult decode_values(std::span<const std::uint8_t> stream, const CodingTables& tables,
+                           TableOf table_of, std::span<std::int8_t> out) noexcept {
   const std::span<const std::uint32_t> cum = tables.cum();
   const std::span<const std::uint32_t> freq = tables.freq();
 
@@ -52,7 +51,9 @@ DecodeResult rans_decode(std::span<const std::uint8_t> stream, const CodingTable
   std::uint32_t x = (hi << 16) | lo;
 
   for (std::size_t i = 0; i < out.size(); ++i) {
-    const CodingTables::Channel& ch = tables.channel(i % channels);
+    const CodingTables::Channel* table = table_of(i);
+    if (table == nullptr) return {Error::kTableIndexRange, i};
+    const CodingTables::Channel& ch = *table;
     // cum[offset .. offset + n + 1] ascends from 0 to 65 536 with no repeats (f ≥ 1): the symbol
     // is the last entry ≤ slot, found among the first n + 1.
     const std::uint32_t slot = x & 0xFFFFu;
@@ -76,6 +77,34 @@ DecodeResult rans_decode(std::span<const std::uint8_t> stream, const CodingTable
   if (!r.at_end()) return {Error::kStreamTrailingBytes, out.size()};
   if (x != kStateLow) return {Error::kStreamBadFinalState, out.size()};
   return {Error::kOk, out.size()};
+}
+
+}  // namespace
+
+DecodeResult rans_decode(std::span<const std::uint8_t> stream, const CodingTables& tables,
+                         std::span<std::int8_t> out) noexcept {
+  if (tables.empty()) return {Error::kNoChannels, 0};
+  if (stream.size() % 2 != 0) return {Error::kStreamOddLength, 0};
+  const std::size_t channels = tables.channels();
+  if (out.size() % channels != 0) return {Error::kSymbolCountMismatch, 0};
+  return decode_values(
+      stream, tables, [&](std::size_t i) { return &tables.channel(i % channels); }, out);
+}
+
+DecodeResult rans_decode_indexed(std::span<const std::uint8_t> stream,
+                                 std::span<const std::uint8_t> table_index,
+                                 const CodingTables& tables, std::span<std::int8_t> out) noexcept {
+  if (tables.empty()) return {Error::kNoChannels, 0};
+  if (stream.size() % 2 != 0) return {Error::kStreamOddLength, 0};
+  if (table_index.size() != out.size()) return {Error::kIndexCountMismatch, 0};
+  const std::size_t count = tables.channels();
+  return decode_values(
+      stream, tables,
+      [&](std::size_t i) -> const CodingTables::Channel* {
+        const std::size_t k = table_index[i];
+        return k < count ? &tables.channel(k) : nullptr;
+      },
+      out);
 }
 
 }  // namespace edgegrasp::entropy

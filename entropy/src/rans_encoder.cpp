@@ -1,5 +1,7 @@
 #include "edgegrasp/entropy/rans_encoder.hpp"
 
+#include "edgegrasp/entropy/rans_indexed.hpp"
+
 namespace edgegrasp::entropy {
 namespace {
 
@@ -33,20 +35,20 @@ bool put(std::uint32_t& x, std::uint32_t cum, std::uint32_t f, BackwardWriter& w
   return true;
 }
 
-}  // namespace
-
-EncodeResult rans_encode(std::span<const std::int8_t> values, const CodingTables& tables,
-                         std::span<std::uint8_t> out) noexcept {
-  if (tables.empty()) return {Error::kNoChannels, 0};
-  const std::size_t channels = tables.channels();
-  if (values.size() % channels != 0) return {Error::kSymbolCountMismatch, 0};
+// Section 3's encoder over `values`; table_of(i) is value i's table, or nullptr to refuse the
+// whole input with kTableIndexRange.
+template <typename TableOf>
+EncodeResult encode_values(std::span<const std::int8_t> values, const CodingTables& tables,
+                           TableOf table_of, std::span<std::uint8_t> out) noexcept {
   const std::span<const std::uint32_t> cum = tables.cum();
   const std::span<const std::uint32_t> freq = tables.freq();
 
   BackwardWriter w(out);
   std::uint32_t x = kStateLow;
   for (std::size_t i = values.size(); i-- > 0;) {
-    const CodingTables::Channel& ch = tables.channel(i % channels);
+    const CodingTables::Channel* table = table_of(i);
+    if (table == nullptr) return {Error::kTableIndexRange, 0};
+    const CodingTables::Channel& ch = *table;
     const std::int32_t v = values[i];
     const std::int32_t rel = v - ch.min_value;
     const bool in_range = rel >= 0 && static_cast<std::uint32_t>(rel) < ch.n;
@@ -70,6 +72,32 @@ EncodeResult rans_encode(std::span<const std::int8_t> values, const CodingTables
   const std::size_t bytes = out.size() - start;
   for (std::size_t j = 0; j < bytes; ++j) out[j] = out[start + j];
   return {Error::kOk, bytes};
+}
+
+}  // namespace
+
+EncodeResult rans_encode(std::span<const std::int8_t> values, const CodingTables& tables,
+                         std::span<std::uint8_t> out) noexcept {
+  if (tables.empty()) return {Error::kNoChannels, 0};
+  const std::size_t channels = tables.channels();
+  if (values.size() % channels != 0) return {Error::kSymbolCountMismatch, 0};
+  return encode_values(
+      values, tables, [&](std::size_t i) { return &tables.channel(i % channels); }, out);
+}
+
+EncodeResult rans_encode_indexed(std::span<const std::int8_t> values,
+                                 std::span<const std::uint8_t> table_index,
+                                 const CodingTables& tables, std::span<std::uint8_t> out) noexcept {
+  if (tables.empty()) return {Error::kNoChannels, 0};
+  if (table_index.size() != values.size()) return {Error::kIndexCountMismatch, 0};
+  const std::size_t count = tables.channels();
+  return encode_values(
+      values, tables,
+      [&](std::size_t i) -> const CodingTables::Channel* {
+        const std::size_t k = table_index[i];
+        return k < count ? &tables.channel(k) : nullptr;
+      },
+      out);
 }
 
 }  // namespace edgegrasp::entropy

@@ -21,6 +21,8 @@ enum class Error : std::uint8_t {
   kStreamTruncated,      // decoding would read past the end of the stream
   kStreamTrailingBytes,  // all symbols decoded and bytes are left over
   kStreamBadFinalState,  // all bytes consumed but the state is not the encoder's initial 2^16
+  kIndexCountMismatch,   // indexed coding: the table index count is not the value count
+  kTableIndexRange,      // indexed coding: a table index ≥ the table count
 };
 
 // A stable, human-readable name for `e` ("stream truncated", ...).
