@@ -7,11 +7,11 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "edgegrasp/hal/sim/scene/cornell_io.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/cornell_io.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
 namespace det = edgegrasp::detect;
-namespace scene = edgegrasp::hal::sim::scene;
+namespace scene = edgegrasp::sim;
 
 namespace {
 

@@ -10,14 +10,14 @@
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/detect/rect_metric.hpp"
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
-#include "edgegrasp/hal/sim/scene/scene.hpp"
+#include "edgegrasp/sim/scene.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/two_stage_detector.hpp"
 
 namespace fs = std::filesystem;
 namespace app = edgegrasp::edge_fw::app;
 namespace detect = edgegrasp::detect;
-namespace scene = edgegrasp::hal::sim::scene;
+namespace scene = edgegrasp::sim;
 namespace ei = edgegrasp::server::infer;
 
 namespace {
