@@ -2,7 +2,11 @@
 # `make models`: retrains (resuming from the committed checkpoints) and re-exports every shipped
 # model, then re-measures them. CPU-bound and long: each trainer runs until its step budget.
 #   CODEC_STEPS     total codec steps to reach (default 20000)
-#   DETECTOR_STEPS  total detector steps to reach (default 12000; the lr drops x0.1 at 80 %)
+#   DETECTOR_STEPS  total steps of the detector's generated-scene stage (default 12000; the lr
+#                   drops x0.1 at 80 %)
+#   RENDER_TRAIN    rendered training scenes to have before fine-tuning (default 250; 4 views each;
+#                   ~25 s a scene on one core: the committed archives are unpacked first)
+#   DETECTOR_STAGE3_STEPS  the last fine-tune's steps (default 6300, as shipped: lr x0.1 from 80 %)
 #   DEVICE          cpu (default) or cuda
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,23 +19,51 @@ nice -n 19 $PY -m training.codec.train --resume --device "$DEVICE" --steps "${CO
 $PY -m training.codec.export --ckpt training/checkpoints/codec/latest.pt --out models/codec \
   --golden models/golden/trained
 
-echo "== detector: train (resume), export"
+echo "== detector, stage 1: generated scenes (resume)"
 nice -n 19 $PY -m training.detector.train --resume --device "$DEVICE" --width 0.25 --batch 4 \
   --steps "${DETECTOR_STEPS:-12000}" --save-every 50 --eval-every 150 --eval-images 50
-$PY -m training.detector.export --checkpoint training/checkpoints/detector/last.pt
+
+echo "== rendered scenes: unpack the committed archives, render what is missing (resumable)"
+$PY -m training.render.pack --unpack
+nice -n 19 $PY -m training.render.render_sets --sets val,test_single,test_clutter,leave_out --quiet
+nice -n 19 $PY -m training.render.render_sets --sets train --end "${RENDER_TRAIN:-250}" --quiet
+
+# Stages 2 and 3 fine-tune on rendered + generated scenes (photo tables at three plate sizes) with
+# photometric augmentation, as the shipped detector was made; stage 3 keeps every evaluated
+# step and the shipped checkpoint is chosen on the validation sets (training.detector.choose).
+MIX=(--data synthetic:synth_train_few --data synthetic:synth_train_clutter
+     --data synthetic:synth_train_photo_p8 --data synthetic:synth_train_photo_p12
+     --data synthetic:synth_train_photo_p18)
+echo "== detector, stage 2: fine-tune on rendered + generated scenes (resume)"
+nice -n 19 $PY -m training.detector.train --init training/checkpoints/detector/last.pt \
+  --out training/checkpoints/detector_v2 --augment --rescan-every 250 --steps 5000 --batch 4 \
+  --threads 1 --lr 5e-4 --save-every 100 --eval-every 500 --eval-images 60 --resume \
+  --data 'render*4:training/data/cache/render/train' "${MIX[@]}" \
+  --eval-data render:training/data/cache/render/val --eval-data synthetic:synth_val_photo
+echo "== detector, stage 3: fine-tune again, more rendered weight, chosen on validation (resume)"
+nice -n 19 $PY -m training.detector.train --init training/checkpoints/detector_v2/last.pt \
+  --out training/checkpoints/detector_v3 --augment --rescan-every 500 \
+  --steps "${DETECTOR_STAGE3_STEPS:-6300}" --batch 4 --threads 1 --lr 5e-4 --save-every 100 \
+  --eval-every 750 --eval-images 100 --keep-evals --resume \
+  --data 'render*6:training/data/cache/render/train' "${MIX[@]}" \
+  --eval-data render:training/data/cache/render/val --eval-data synthetic:synth_val_photo \
+  --eval-data synthetic:synth_val_single --eval-data synthetic:synth_val_clutter
+chosen=$($PY -m training.detector.choose training/checkpoints/detector_v3)
+echo "== detector: export $chosen"
+$PY -m training.detector.export --checkpoint "$chosen"
 $PY -m training.detector.history_table --card models/detector/MODEL_CARD.md --every 1200
 
 echo "== measure: codec RD vs JPEG/WebP/JPEG 2000/AVIF, grasp accuracy through the codec, model card"
 cmake --preset release >/dev/null
 cmake --build --preset release -j"${JOBS:-2}" --target edgegrasp-eval-grasps edgegrasp-scenes
-for set in synth_test_single synth_test_clutter; do  # the detector card's C++ figures
-  echo "-- detector on $set (200 held-out images, C++ evaluator)"
-  build/release/detect/tools/edgegrasp-eval-grasps --data "training/data/cache/$set" \
-    --model models/detector
-done
+# the detector card's in-domain, rendered and leave-out table (C++ evaluator)
+$PY -m training.detector.ood_report --model shipped=models/detector --out models/detector/ood
 $PY -m training.codec.evaluate --models models/codec --size 240x320 --out models/codec/eval_240x320
 $PY -m training.codec.evaluate --models models/codec --size 150x210 --out models/codec/eval_150x210
 $PY -m training.codec.grasp_accuracy --models models/codec --out models/codec/grasp_accuracy
+R=training/data/cache/render  # the detector through the codec on the rendered held-out sets
+$PY -m training.codec.grasp_accuracy --models models/codec --points 1,2 \
+  --sets $R/test_single:400,$R/test_clutter:400,$R/leave_out:400 --out models/detector/through_codec
 $PY -m training.codec.model_card --models models/codec --eval models/codec/eval_240x320 \
   --eval models/codec/eval_150x210 --grasp models/codec/grasp_accuracy
 
