@@ -32,34 +32,15 @@ void tile(const detail::UkernelArgs<std::int16_t>& a) noexcept {
       }
     }
   }
-  const int32x4_t zp = vdupq_n_s32(a.out_zp);
-  const int32x4_t lo = vdupq_n_s32(a.act_min);
-  const int32x4_t hi = vdupq_n_s32(a.act_max);
-  for (int m = 0; m < MR; ++m) {
-    store16(acc[m], a.quant, zp, lo, hi, a.out + m * a.out_pixel_step, a.oc_valid);
-  }
+  store_pixels<MR>(acc, a);
 }
 
 }  // namespace
 
 void ukernel_neon(const detail::UkernelArgs<std::int16_t>& a, std::int32_t pixels,
-                  std::int32_t /*blocks: always 1*/) noexcept {
-  switch (pixels) {
-#if defined(__aarch64__)
-    case 4:
-      tile<4>(a);
-      break;
-    case 3:
-      tile<3>(a);
-      break;
-#endif
-    case 2:
-      tile<2>(a);
-      break;
-    default:
-      tile<1>(a);
-      break;
-  }
+                  std::int32_t blocks) noexcept {
+  detail::dispatch_tile<kNeonMr, kNeonNb>(pixels, blocks,
+                                          [&a]<int P, int /*blocks: 1*/>() { tile<P>(a); });
 }
 
 }  // namespace edgegrasp::edge_fw::kernels::neon

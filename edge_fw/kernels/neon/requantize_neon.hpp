@@ -1,5 +1,5 @@
 #pragma once
-// requantize() of models/FORMAT.md section 1 on int32x4, for the NEON microkernels.
+// requantize() of models/FORMAT.md section 1 on int32x4 and the epilogue of the NEON microkernels.
 // Everything here has internal linkage on purpose: each microkernel TU gets its own copy compiled
 // for its own -march, so the linker can never hand the dotprod TU's copy to a Cortex-A53.
 
@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 
+#include "../tile_dispatch.hpp"
 #include "../ukernel_args.hpp"
 
 namespace edgegrasp::edge_fw::kernels::neon {
@@ -49,6 +50,18 @@ inline void store16(const int32x4_t acc[4], const detail::QuantArrays& q, int32x
   std::int8_t tmp[16];
   vst1q_s8(tmp, b);
   std::memcpy(dst, tmp, static_cast<std::size_t>(valid));
+}
+
+// The NEON microkernels' epilogue (one 16-channel block): zero point, clamp, store16 per pixel.
+template <int MR, typename T>
+inline void store_pixels(const int32x4_t (&acc)[static_cast<std::size_t>(MR)][4],
+                         const detail::UkernelArgs<T>& a) noexcept {
+  const int32x4_t zp = vdupq_n_s32(a.out_zp);
+  const int32x4_t lo = vdupq_n_s32(a.act_min);
+  const int32x4_t hi = vdupq_n_s32(a.act_max);
+  detail::store_tile<MR, 1>(a, [&](int m, int /*n: 0*/, std::int8_t* dst, std::int32_t valid) {
+    store16(acc[m], a.quant, zp, lo, hi, dst, valid);
+  });
 }
 
 }  // namespace

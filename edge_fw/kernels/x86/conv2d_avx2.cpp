@@ -3,6 +3,7 @@
 
 #include <cstring>
 
+#include "../tile_dispatch.hpp"
 #include "conv2d_isa.hpp"
 
 namespace edgegrasp::edge_fw::kernels::x86 {
@@ -65,8 +66,7 @@ void tile(const detail::UkernelArgs<std::int16_t>& a) noexcept {
   const __m256i zp = _mm256_set1_epi32(a.out_zp);
   const __m256i lo = _mm256_set1_epi32(a.act_min);
   const __m256i hi = _mm256_set1_epi32(a.act_max);
-  const std::size_t n = a.oc_valid < 16 ? static_cast<std::size_t>(a.oc_valid) : 16;
-  for (int m = 0; m < MR; ++m) {
+  detail::store_tile<MR, 1>(a, [&](int m, int /*n: 0*/, std::int8_t* dst, std::int32_t valid) {
     const __m256i r0 = requantize8(acc[m][0], a.quant, 0, zp, lo, hi);
     const __m256i r1 = requantize8(acc[m][1], a.quant, 8, zp, lo, hi);
     // packs_epi32 interleaves 128-bit lanes: [r0 0–3, r1 0–3 | r0 4–7, r1 4–7]; 0xD8 restores
@@ -74,35 +74,22 @@ void tile(const detail::UkernelArgs<std::int16_t>& a) noexcept {
     const __m256i w16 = _mm256_permute4x64_epi64(_mm256_packs_epi32(r0, r1), 0xD8);
     const __m128i bytes =
         _mm_packs_epi16(_mm256_castsi256_si128(w16), _mm256_extracti128_si256(w16, 1));
-    std::int8_t* dst = a.out + m * a.out_pixel_step;
-    if (n == 16) {
+    if (valid >= 16) {
       _mm_storeu_si128(static_cast<__m128i*>(static_cast<void*>(dst)), bytes);
     } else {
       alignas(16) std::int8_t tmp[16];
       _mm_store_si128(static_cast<__m128i*>(static_cast<void*>(tmp)), bytes);
-      std::memcpy(dst, tmp, n);
+      std::memcpy(dst, tmp, static_cast<std::size_t>(valid));
     }
-  }
+  });
 }
 
 }  // namespace
 
 void ukernel_avx2(const detail::UkernelArgs<std::int16_t>& a, std::int32_t pixels,
-                  std::int32_t /*blocks: always 1*/) noexcept {
-  switch (pixels) {
-    case 4:
-      tile<4>(a);
-      break;
-    case 3:
-      tile<3>(a);
-      break;
-    case 2:
-      tile<2>(a);
-      break;
-    default:
-      tile<1>(a);
-      break;
-  }
+                  std::int32_t blocks) noexcept {
+  detail::dispatch_tile<kAvx2Mr, kAvx2Nb>(pixels, blocks,
+                                          [&a]<int P, int /*blocks: 1*/>() { tile<P>(a); });
 }
 
 }  // namespace edgegrasp::edge_fw::kernels::x86

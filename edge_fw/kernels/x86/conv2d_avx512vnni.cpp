@@ -12,6 +12,7 @@
 
 #include <cstring>
 
+#include "../tile_dispatch.hpp"
 #include "conv2d_isa.hpp"
 
 namespace edgegrasp::edge_fw::kernels::x86 {
@@ -73,60 +74,20 @@ void tile(const detail::UkernelArgs<std::uint8_t>& a) noexcept {
   const __m512i zp = _mm512_set1_epi32(a.out_zp);
   const __m512i lo = _mm512_set1_epi32(a.act_min);
   const __m512i hi = _mm512_set1_epi32(a.act_max);
-  for (int n = 0; n < NB; ++n) {
-    const std::int32_t left = a.oc_valid - 16 * n;
+  detail::store_tile<MR, NB>(a, [&](int m, int n, std::int8_t* dst, std::int32_t valid) {
     const __mmask16 keep =
-        left >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << left) - 1u);
-    for (int m = 0; m < MR; ++m) {
-      const __m512i r =
-          requantize16(acc[m][n], a.quant, static_cast<std::size_t>(16 * n), zp, lo, hi);
-      _mm_mask_storeu_epi8(a.out + m * a.out_pixel_step + 16 * n, keep, _mm512_cvtepi32_epi8(r));
-    }
-  }
-}
-
-template <int MR>
-void tile_blocks(const detail::UkernelArgs<std::uint8_t>& a, std::int32_t blocks) noexcept {
-  switch (blocks) {
-    case 4:
-      tile<MR, 4>(a);
-      break;
-    case 3:
-      tile<MR, 3>(a);
-      break;
-    case 2:
-      tile<MR, 2>(a);
-      break;
-    default:
-      tile<MR, 1>(a);
-      break;
-  }
+        valid >= 16 ? __mmask16{0xFFFF} : static_cast<__mmask16>((1u << valid) - 1u);
+    const __m512i r =
+        requantize16(acc[m][n], a.quant, static_cast<std::size_t>(16 * n), zp, lo, hi);
+    _mm_mask_storeu_epi8(dst, keep, _mm512_cvtepi32_epi8(r));
+  });
 }
 
 }  // namespace
 
 void ukernel_avx512vnni(const detail::UkernelArgs<std::uint8_t>& a, std::int32_t pixels,
                         std::int32_t blocks) noexcept {
-  switch (pixels) {
-    case 6:
-      tile_blocks<6>(a, blocks);
-      break;
-    case 5:
-      tile_blocks<5>(a, blocks);
-      break;
-    case 4:
-      tile_blocks<4>(a, blocks);
-      break;
-    case 3:
-      tile_blocks<3>(a, blocks);
-      break;
-    case 2:
-      tile_blocks<2>(a, blocks);
-      break;
-    default:
-      tile_blocks<1>(a, blocks);
-      break;
-  }
+  detail::dispatch_tile<kVnniMr, kVnniNb>(pixels, blocks, [&a]<int P, int B>() { tile<P, B>(a); });
 }
 
 }  // namespace edgegrasp::edge_fw::kernels::x86
