@@ -132,8 +132,9 @@ inline void write_quant(const Conv2dParams& p, const PackedLayout& l, const Conv
 // independent, so worker threads may fill disjoint ranges.
 template <typename T>
 void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std::int8_t> in,
-               std::int32_t input_offset, T* scratch, std::int32_t y_begin,
+               std::int32_t input_offset, std::byte* scratch_bytes, std::int32_t y_begin,
                std::int32_t y_end) noexcept {
+  T* const scratch = as<T>(scratch_bytes);
   const T fill = static_cast<T>(p.in_zp + input_offset);
   const std::size_t row = sz(l.padded_w) * sz(l.ic_pad);
   for (std::int32_t y = y_begin; y < y_end; ++y) {
@@ -166,18 +167,19 @@ void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std
   }
 }
 
-// Walks output rows [y_begin, y_end) in tiles of MR pixels × NB blocks, handing each to
-// `ukernel(args, pixels, blocks)`; pixels ≤ MR and blocks ≤ NB cover the tails. A tile never
-// spans rows, so any split of the rows runs the very same ukernel calls (bit-identical output).
-template <typename T, typename F>
+// The one tile loop: walks output rows [y_begin, y_end) in tiles of MR pixels × NB blocks,
+// calling Microkernel(args, pixels, blocks) directly; pixels ≤ MR and blocks ≤ NB cover the tails.
+// A tile never spans rows, so any split of the rows runs the very same microkernel calls
+// (bit-identical output).
+template <typename T, std::int32_t MR, std::int32_t NB, Ukernel<T> Microkernel>
 void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* packed,
-               const T* scratch, std::int8_t* out, std::int32_t mr, std::int32_t nb,
-               std::size_t weight_elem_bytes, F&& ukernel, std::int32_t y_begin,
+               const std::byte* scratch_bytes, std::int8_t* out, std::int32_t y_begin,
                std::int32_t y_end) noexcept {
+  const T* const scratch = as<T>(scratch_bytes);
   const std::int32_t out_w = conv2d_out_w(p);
   const QuantArrays q = quant_arrays(l, packed);
   const std::byte* weights = packed + l.quant_bytes;
-  const std::size_t block_bytes = sz(kOcBlock) * sz(l.k_total) * weight_elem_bytes;
+  const std::size_t block_bytes = sz(kOcBlock) * sz(l.k_total) * sizeof(T);
   const std::int32_t blocks_total = l.oc_pad / kOcBlock;
   UkernelArgs<T> a{};
   a.pixel_step = static_cast<std::ptrdiff_t>(p.stride_w) * l.ic_pad;
@@ -191,10 +193,10 @@ void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* pa
   a.act_max = p.act_max;
   for (std::int32_t out_y = y_begin; out_y < y_end; ++out_y) {
     const T* row = scratch + sz(out_y * p.stride_h) * sz(l.padded_w) * sz(l.ic_pad);
-    for (std::int32_t out_x = 0; out_x < out_w; out_x += mr) {
-      const std::int32_t pixels = out_w - out_x < mr ? out_w - out_x : mr;
-      for (std::int32_t b = 0; b < blocks_total; b += nb) {
-        const std::int32_t blocks = blocks_total - b < nb ? blocks_total - b : nb;
+    for (std::int32_t out_x = 0; out_x < out_w; out_x += MR) {
+      const std::int32_t pixels = out_w - out_x < MR ? out_w - out_x : MR;
+      for (std::int32_t b = 0; b < blocks_total; b += NB) {
+        const std::int32_t blocks = blocks_total - b < NB ? blocks_total - b : NB;
         const std::int32_t oc0 = b * kOcBlock;
         a.in = row + sz(out_x) * sz(p.stride_w) * sz(l.ic_pad);
         a.weights = weights + sz(b) * block_bytes;
@@ -203,7 +205,7 @@ void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* pa
         a.out = out + (sz(out_y) * sz(out_w) + sz(out_x)) * sz(p.out_ch) + sz(oc0);
         const std::int32_t left = p.out_ch - oc0;
         a.oc_valid = left < blocks * kOcBlock ? left : blocks * kOcBlock;
-        ukernel(a, pixels, blocks);
+        Microkernel(a, pixels, blocks);
       }
     }
   }

@@ -36,6 +36,7 @@ struct UkernelArgs {
 
 // A microkernel: computes `pixels` (1 … its MR) pixels × `blocks` (1 … its NB) 16-channel blocks.
 template <typename T>
-using Ukernel = void (*)(const UkernelArgs<T>& args, std::int32_t pixels, std::int32_t blocks);
+using Ukernel = void (*)(const UkernelArgs<T>& args, std::int32_t pixels,
+                         std::int32_t blocks) noexcept;
 
 }  // namespace edgegrasp::edge_fw::kernels::detail

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "../ukernel_args.hpp"
+#include "edgegrasp/edge_fw/kernels/kernel_config.hpp"
 
 namespace edgegrasp::edge_fw::kernels::neon {
 
@@ -24,7 +25,7 @@ inline constexpr std::int32_t kMullNb = 1;
 void ukernel_mull(const detail::UkernelArgs<std::int8_t>& a, std::int32_t pixels,
                   std::int32_t blocks) noexcept;
 
-#if defined(__aarch64__)
+#if defined(EDGEGRASP_KERNELS_NEON_DOTPROD)
 // sdot (vdotq_s32) on int8 × int8: 4 pixels × 16 channels = 16 accumulators.
 inline constexpr std::int32_t kDotMr = 4;
 inline constexpr std::int32_t kDotNb = 1;
