@@ -116,6 +116,41 @@ TEST(OptimizedConv2d, EdgeCases_BitIdenticalToReference) {
   }
 }
 
+// Given every output width 1 … 13 and channel counts with 1 … 7 blocks of 16 (full and partial),
+// when each variant runs, then it matches the reference: this calls every pixel remainder of an
+// MR ≤ 6 tile (13 = 2·6 + 1), every block remainder of an NB ≤ 4 tile after a full one, and the
+// masked store of a partial block, on every Isa (the random shapes hit them only by chance).
+TEST(OptimizedConv2d, EveryTileRemainder_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    test::Rng r(15);
+    for (std::int32_t out_w = 1; out_w <= 13; ++out_w) {
+      for (const std::int32_t oc : {1, 15, 16, 17, 33, 48, 49, 64, 65, 81, 100, 112}) {
+        test::ConvProblem c = test::random_conv(r);
+        c.p.k_h = c.p.k_w = 3;
+        c.p.stride_h = c.p.stride_w = 1;
+        c.p.pad_top = c.p.pad_bottom = c.p.pad_left = c.p.pad_right = 1;
+        c.p.in_h = 2;
+        c.p.in_w = out_w;
+        c.p.in_ch = 5;
+        c.p.out_ch = oc;
+        test::Rng d(static_cast<std::uint32_t>(out_w * 1000 + oc));
+        c.weights.resize(static_cast<std::size_t>(oc * 9 * 5));
+        for (auto& w : c.weights) w = static_cast<std::int8_t>(d.range(-127, 127));
+        c.input.resize(static_cast<std::size_t>(2 * out_w * 5));
+        for (auto& x : c.input) x = static_cast<std::int8_t>(d.range(-128, 127));
+        const auto n = static_cast<std::size_t>(oc);
+        c.bias.assign(n, -300);
+        c.mult.assign(n, 0x5A827999);
+        c.shift.assign(n, -7);
+        c.neg_mult.assign(n, 0x40000000);
+        c.neg_shift.assign(n, -9);
+        ASSERT_EQ(conv2d_out_w(c.p), out_w);
+        expect_same_as_reference(c, isa, "tile remainder");
+      }
+    }
+  }
+}
+
 // Largest accumulators the format allows in magnitude: every tap at |x − zp| = 255, |w| = 127,
 // with signs aligned; the output saturates at the clamp bounds.
 TEST(OptimizedConv2d, SaturatedAccumulators_BitIdenticalToReference) {
