@@ -28,7 +28,8 @@
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
-#include "edgegrasp/server/infer/frame_input.hpp"
+#include "edgegrasp/server/infer/image_batch.hpp"
+#include "edgegrasp/server/infer/latent_decoder.hpp"
 #include "edgegrasp/server/infer/two_stage_detector.hpp"
 
 namespace fs = std::filesystem;
@@ -105,11 +106,17 @@ void run(benchmark::State& state, const std::string& kind, bool decode_too) {
     const auto model = ei::load_codec_model(kEgm);
     const auto frame = sample_scene_frame();
     const auto batch = static_cast<std::size_t>(state.range(0));
+    const ei::LatentDecoder decoder(model, *s.decoder);
     auto decode = [&] {
-      const ei::Tensor q = ei::latent_symbols(frame, model);
-      std::vector<const ei::Tensor*> parts(batch, &q);
-      const ei::Tensor in = ei::stack(parts);
-      return s.decoder->run(ei::Graph::kDecoder, std::span<const ei::Tensor>(&in, 1)).at(0);
+      const std::vector<const edgegrasp::protocol::Frame*> frames(batch, &frame);
+      ei::LatentDecoder::Batch out;
+      decoder.decode(frames, out);
+      for (const auto& slot : out.slots) {
+        if (slot.error) throw std::runtime_error(slot.error->what());
+      }
+      std::vector<ei::ImageView> views;
+      for (const auto& slot : out.slots) views.push_back(slot.image);
+      return ei::Tensor(ei::ImageBatch(views).tensor());  // the crop, as the pipeline's
     };
     const ei::Tensor decoded = decode();
     std::size_t grasps = 0;

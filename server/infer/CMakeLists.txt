@@ -5,6 +5,8 @@ add_library(edgegrasp_server_infer
   src/opencv_backend.cpp
   src/codec_model.cpp
   src/frame_input.cpp
+  src/image_batch.cpp
+  src/latent_decoder.cpp
   src/pipeline.cpp)
 add_library(edgegrasp::server_infer ALIAS edgegrasp_server_infer)
 target_include_directories(edgegrasp_server_infer PUBLIC include)

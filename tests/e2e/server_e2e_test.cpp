@@ -26,6 +26,8 @@
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
+#include "edgegrasp/server/infer/image_batch.hpp"
+#include "edgegrasp/server/infer/latent_decoder.hpp"
 #include "server_process.hpp"
 
 namespace fs = std::filesystem;
@@ -271,7 +273,9 @@ TEST(E2E, PublicDecoder_ReconstructsCapturedLatent) {
   o.graphs[0] = {EDGEGRASP_HAS_TORCH ? kDecoderPt : kDecoderOnnx, {"latent"}, {"rgb"}};
   const auto rgb =
       ei::make_backend(o)->run(ei::Graph::kDecoder, std::span<const ei::Tensor>(&symbols, 1));
-  const auto image = ei::crop_image(rgb.at(0), 0, kH, kW);
+  const ei::ImageView crop[] = {{&rgb.at(0), 0, kH, kW}};
+  const ei::ImageBatch cropped(crop);
+  const auto& image = cropped.tensor();
   const auto photo = read_bytes(kPhoto);  // HWC uint8
   double se = 0;
   const std::size_t plane = std::size_t{kH} * kW;

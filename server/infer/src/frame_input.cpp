@@ -8,8 +8,6 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "edgegrasp/entropy/rans_decoder.hpp"
-
 namespace edgegrasp::server::infer {
 namespace {
 
@@ -37,46 +35,6 @@ void check_image_size(const protocol::Frame& frame) {
                                                " is larger than this server's " +
                                                std::to_string(kMaxImagePixels) + " pixels");
   }
-}
-
-Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model) {
-  if (frame.channels != model.latent_channels) {
-    throw FrameError(ErrorCode::kBadField, "latent channels " + std::to_string(frame.channels) +
-                                               " != the model's " +
-                                               std::to_string(model.latent_channels));
-  }
-  // The shape is the model's for this image size, exactly (the encoder pads to a multiple of
-  // the downsampling, models/FORMAT.md), and checked before anything is allocated: a FRAME that
-  // declares a huge latent for a small image is refused here, not by the allocator.
-  check_image_size(frame);
-  const std::size_t f = model.downsample;
-  const std::size_t want_h = (std::size_t{frame.image_height} + f - 1) / f;
-  const std::size_t want_w = (std::size_t{frame.image_width} + f - 1) / f;
-  if (frame.height != want_h || frame.width != want_w) {
-    throw FrameError(ErrorCode::kBadField, "latent is " + std::to_string(frame.height) + "x" +
-                                               std::to_string(frame.width) + ", the model makes " +
-                                               std::to_string(want_h) + "x" +
-                                               std::to_string(want_w) + " for a " +
-                                               std::to_string(frame.image_height) + "x" +
-                                               std::to_string(frame.image_width) + " image");
-  }
-  const std::size_t c = frame.channels, h = frame.height, w = frame.width;
-  std::vector<std::int8_t> symbols(c * h * w);
-  const auto result = entropy::rans_decode(frame.data, model.tables, symbols);
-  if (result.error != entropy::Error::kOk) {
-    throw FrameError(ErrorCode::kBadField,
-                     "latent bitstream refused: " + std::string(entropy::to_string(result.error)));
-  }
-  Tensor t({1, static_cast<std::int64_t>(c), static_cast<std::int64_t>(h),
-            static_cast<std::int64_t>(w)});
-  for (std::size_t y = 0; y < h; ++y) {
-    for (std::size_t x = 0; x < w; ++x) {
-      for (std::size_t ch = 0; ch < c; ++ch) {
-        t.data[(ch * h + y) * w + x] = static_cast<float>(symbols[(y * w + x) * c + ch]);
-      }
-    }
-  }
-  return t;
 }
 
 Tensor raw_image(const protocol::Frame& frame) {
@@ -126,29 +84,6 @@ Tensor jpeg_image(const protocol::Frame& frame) {
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
   return planar_from_rgb(rgb.ptr<std::uint8_t>(), rgb.rows, rgb.cols);
-}
-
-Tensor crop_image(const Tensor& batch, std::int64_t index, std::int64_t h, std::int64_t w) {
-  const auto channels = batch.shape[1], H = batch.shape[2], W = batch.shape[3];
-  Tensor t({1, channels, h, w});
-  for (std::int64_t c = 0; c < channels; ++c) {
-    for (std::int64_t y = 0; y < h; ++y) {
-      const auto src = static_cast<std::size_t>(((index * channels + c) * H + y) * W);
-      const auto dst = static_cast<std::size_t>((c * h + y) * w);
-      std::memcpy(&t.data[dst], &batch.data[src], static_cast<std::size_t>(w) * sizeof(float));
-    }
-  }
-  return t;
-}
-
-Tensor stack(const std::vector<const Tensor*>& parts) {
-  auto shape = parts.front()->shape;
-  shape[0] = static_cast<std::int64_t>(parts.size());
-  Tensor t;
-  t.shape = shape;
-  t.data.reserve(parts.size() * parts.front()->size());
-  for (const auto* p : parts) t.data.insert(t.data.end(), p->data.begin(), p->data.end());
-  return t;
 }
 
 }  // namespace edgegrasp::server::infer

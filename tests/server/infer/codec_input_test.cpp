@@ -9,6 +9,8 @@
 
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
+#include "edgegrasp/server/infer/image_batch.hpp"
+#include "edgegrasp/server/infer/latent_decoder.hpp"
 
 namespace ei = edgegrasp::server::infer;
 namespace ep = edgegrasp::protocol;
@@ -139,17 +141,28 @@ TEST(FrameInput, JpegImage_DecodesToRgbAndChecksSize) {
   EXPECT_THROW((void)ei::jpeg_image(f), ei::FrameError);
 }
 
-TEST(FrameInput, CropAndStack_RoundTrip) {
+// Given views of a [2, 3, 4, 5] batch, a crop is gathered with one copy, and views that are the
+// whole batch in order are the batch itself.
+TEST(ImageBatch, CropIsGatheredAndAWholeTensorPassesThrough) {
   ei::Tensor batch({2, 3, 4, 5});
   for (std::size_t i = 0; i < batch.size(); ++i) batch.data[i] = static_cast<float>(i);
-  const auto c = ei::crop_image(batch, 1, 2, 3);
-  ASSERT_EQ(c.shape, (std::vector<std::int64_t>{1, 3, 2, 3}));
-  EXPECT_EQ(c.data[0], 60.0f);  // image 1, channel 0, (0, 0)
-  EXPECT_EQ(c.data[3], 65.0f);  // (1, 0)
-  EXPECT_EQ(c.data[6], 80.0f);  // channel 1
-  const auto s = ei::stack({&c, &c});
-  EXPECT_EQ(s.shape, (std::vector<std::int64_t>{2, 3, 2, 3}));
-  EXPECT_EQ(s.data[18], 60.0f);
+  const ei::ImageView crop[] = {{&batch, 1, 2, 3}, {&batch, 1, 2, 3}};
+  const ei::ImageBatch cropped(crop);
+  ASSERT_TRUE(cropped.copied());
+  const auto& c = cropped.tensor();
+  ASSERT_EQ(c.shape, (std::vector<std::int64_t>{2, 3, 2, 3}));
+  EXPECT_EQ(c.data[0], 60.0f);   // image 1, channel 0, (0, 0)
+  EXPECT_EQ(c.data[3], 65.0f);   // (1, 0)
+  EXPECT_EQ(c.data[6], 80.0f);   // channel 1
+  EXPECT_EQ(c.data[18], 60.0f);  // the second view
+  const ei::ImageView whole[] = {{&batch, 0, 4, 5}, {&batch, 1, 4, 5}};
+  const ei::ImageBatch passed(whole);
+  EXPECT_FALSE(passed.copied());
+  EXPECT_EQ(&passed.tensor(), &batch);
+  const ei::ImageView swapped[] = {{&batch, 1, 4, 5}, {&batch, 0, 4, 5}};
+  const ei::ImageBatch reordered(swapped);
+  ASSERT_TRUE(reordered.copied());
+  EXPECT_EQ(reordered.tensor().data[0], 60.0f);
 }
 
 // Regression (attack run on a275e76): a ~5.8 KB FRAME declaring a 64 x 8192 x 8192 latent for a

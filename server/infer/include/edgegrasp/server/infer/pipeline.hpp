@@ -1,8 +1,9 @@
 #pragma once
-// The frame processor the server runs: dynamic batcher -> inputs (entropy decode + decoder for
-// LATENT, imdecode for JPEG, RAW as is) -> grasp detector -> outcomes back to the sessions.
-// Inference runs on the batcher's worker threads, never on the I/O threads.
+// The frame processor the server runs: dynamic batcher -> images (LatentDecoder for LATENT,
+// imdecode for JPEG, RAW as is) -> grasp detector -> outcomes back to the sessions. Inference
+// runs on the batcher's worker threads, never on the I/O threads.
 #include <chrono>
+#include <deque>
 #include <map>
 #include <memory>
 #include <span>
@@ -12,6 +13,7 @@
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/grasp_detector.hpp"
+#include "edgegrasp/server/infer/latent_decoder.hpp"
 #include "edgegrasp/server/metrics/server_metrics.hpp"
 #include "edgegrasp/server/net/frame_processor.hpp"
 
@@ -43,9 +45,13 @@ class Pipeline final : public net::FrameProcessor {
     net::FrameWork work;
     std::function<void(net::FrameOutcome)> done;
   };
+  struct Item;  // one frame's progress through a batch
   void run_batch(std::vector<Job>& batch);
+  void decode_latents(std::vector<Item>& items, std::deque<LatentDecoder::Batch>& decoded);
+  static void decode_images(std::vector<Item>& items);
+  void detect(std::vector<Item>& items);
 
-  const std::map<std::uint64_t, Codec>& codecs_;
+  std::map<std::uint64_t, LatentDecoder> decoders_;  // the codecs that have a decoder
   GraspDetector& detector_;
   metrics::ServerMetrics& metrics_;
   std::unique_ptr<batch::DynamicBatcher<Job>> batcher_;
