@@ -30,14 +30,14 @@
 
 namespace asio = boost::asio;
 namespace fs = std::filesystem;
-namespace ei = edgegrasp::server::infer;
-namespace en = edgegrasp::server::net;
-namespace em = edgegrasp::server::metrics;
-namespace ep = edgegrasp::protocol;
+namespace infer = edgegrasp::server::infer;
+namespace metrics = edgegrasp::server::metrics;
+namespace net = edgegrasp::server::net;
+namespace protocol = edgegrasp::protocol;
 
 namespace {
 
-const en::SessionLimits kDefaults;  // the limits' defaults live in SessionLimits alone
+const net::SessionLimits kDefaults;  // the limits' defaults live in SessionLimits alone
 
 int ms(std::chrono::milliseconds d) {
   return static_cast<int>(d.count());
@@ -84,9 +84,9 @@ std::string graph_ext(const std::string& backend) {
 // the libraries' own (the reserve). Raises the soft limit toward the hard one when it is short;
 // when even the hard limit is short, shrinks the budgets to fit and says so (systemd:
 // LimitNOFILE=), so the budgets refuse connections before the kernel's EMFILE does.
-en::SessionLimits fit_descriptors(const en::SessionLimits& limits) {
+net::SessionLimits fit_descriptors(const net::SessionLimits& limits) {
   constexpr rlim_t kReserve = 64;
-  const rlim_t needed = en::connection_descriptors(limits) + kReserve;
+  const rlim_t needed = net::connection_descriptors(limits) + kReserve;
   rlimit rl{};
   if (::getrlimit(RLIMIT_NOFILE, &rl) != 0) return limits;
   if (rl.rlim_cur < needed) {
@@ -103,7 +103,7 @@ en::SessionLimits fit_descriptors(const en::SessionLimits& limits) {
   if (rl.rlim_cur >= needed) return limits;
   const auto available =
       rl.rlim_cur > kReserve ? static_cast<std::size_t>(rl.rlim_cur - kReserve) : std::size_t{2};
-  const auto fitted = en::fit_to_descriptors(limits, available);
+  const auto fitted = net::fit_to_descriptors(limits, available);
   spdlog::warn(
       "descriptors: limit {} is below the {} that --max-connections {} + --max-pending {} need; "
       "serving with --max-connections {} --max-pending {} --max-pending-per-source {}",
@@ -122,9 +122,12 @@ std::pair<int, int> parse_size(const std::string& text) {  // "WxH"
   return {w, h};
 }
 
-int run(const Options& o) {
+void configure_logging(const Options& o) {
   spdlog::set_level(spdlog::level::from_str(o.log_level));
   spdlog::set_pattern("%Y-%m-%dT%H:%M:%S.%e %^%l%$ %v");
+}
+
+void check_transport(const Options& o) {
   if (o.insecure) {
     spdlog::warn(
         "--insecure: the robots' port is PLAINTEXT with no authentication; latents, "
@@ -132,101 +135,149 @@ int run(const Options& o) {
   } else if (o.ca.empty() || o.cert.empty() || o.key.empty()) {
     throw std::runtime_error("TLS needs --ca, --cert and --key (or --insecure for tests)");
   }
-
-  // Models. One backend instance per decoder (operating point) plus one for the detector.
-  std::vector<std::unique_ptr<ei::Backend>> backends;
-  std::map<std::uint64_t, ei::Codec> codecs;
-  en::ModelCatalog catalog;
-  for (const auto& pair : o.codecs) {
-    const auto eq = pair.find('=');
-    if (eq == std::string::npos) throw std::runtime_error("--codec wants EGM=DECODER, got " + pair);
-    auto model = ei::load_codec_model(pair.substr(0, eq));
-    ei::BackendOptions bo;
-    bo.kind = o.backend;
-    bo.threads = o.threads;
-    bo.graphs[static_cast<std::size_t>(ei::Graph::kDecoder)] = {
-        pair.substr(eq + 1), {"latent"}, {"rgb"}};
-    backends.push_back(ei::make_backend(bo));
-    catalog.add(model.model_id, {model.latent_channels, model.downsample});
-    spdlog::info("codec {:#018x}: {} latent channels, f = {}, decoder {}", model.model_id,
-                 model.latent_channels, model.downsample, pair.substr(eq + 1));
-    codecs.emplace(model.model_id, ei::Codec{std::move(model), backends.back().get()});
-  }
-  if (o.detector_dir.empty()) throw std::runtime_error("--detector-dir is required");
-  const fs::path dd(o.detector_dir);
-  ei::BackendOptions det;
-  det.kind = o.backend;
-  det.threads = o.threads;
-  const auto ext = graph_ext(o.backend);
-  det.graphs[static_cast<std::size_t>(ei::Graph::kBackbone)] = {
-      (dd / ("backbone_rpn" + ext)).string(), {"image"}, {"features", "rpn_logits", "rpn_deltas"}};
-  det.graphs[static_cast<std::size_t>(ei::Graph::kRoiHead)] = {
-      (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
-  backends.push_back(ei::make_backend(det));
-  ei::TwoStageDetector detector(*backends.back(),
-                                edgegrasp::detect::load_params(dd / "detector.cfg"));
-  spdlog::info("detector from {} on backend {}", o.detector_dir, o.backend);
-
-  em::ServerMetrics metrics;
-  std::atomic<bool> ready{false};
-  edgegrasp::server::batch::BatcherOptions batching;
-  batching.max_batch = o.max_batch;
-  batching.max_delay = std::chrono::milliseconds(o.max_delay_ms);
-  batching.workers = o.workers;
-  batching.max_queue = std::chrono::milliseconds(o.max_queue_ms);
-  ei::Pipeline pipeline(batching, codecs, detector, metrics);
-
-  en::ServerConfig cfg;
-  cfg.limits.max_connections = o.max_connections;
-  cfg.limits.max_pending = o.max_pending;
-  cfg.limits.max_pending_per_source = o.max_pending_per_source;
-  cfg.limits.max_sessions_per_device = o.max_sessions_per_device;
-  cfg.limits.device_policy = o.device_session_policy == "refuse-new"
-                                 ? en::DevicePolicy::kRefuseNew
-                                 : en::DevicePolicy::kReplaceOldest;
-  cfg.limits.handshake_timeout = std::chrono::milliseconds(o.handshake_timeout_ms);
-  cfg.limits.idle_timeout = std::chrono::milliseconds(o.idle_timeout_ms);
-  cfg.limits.drain_timeout = std::chrono::milliseconds(o.drain_timeout_ms);
-  cfg.limits.max_payload = o.max_payload;
-  cfg.schemes = ep::scheme_bit(ep::Scheme::kJpeg) | ep::scheme_bit(ep::Scheme::kRaw);
-  if (!codecs.empty()) cfg.schemes |= ep::scheme_bit(ep::Scheme::kLatent);
-  cfg.models = catalog;
-  if (!o.allowlist.empty()) {
-    cfg.allowlist = en::Allowlist::load(o.allowlist);
-    spdlog::info("allowlist {}: {} devices", o.allowlist, cfg.allowlist->size());
-  } else if (!o.insecure) {
-    spdlog::warn("no --allowlist: every device with a certificate from the CA may connect");
-  }
-
-  std::vector<std::pair<int, int>> warmup_sizes;
-  for (const auto& text : o.warmup_sizes) warmup_sizes.push_back(parse_size(text));
-  cfg.limits = fit_descriptors(cfg.limits);
-  std::atomic<bool> stopping{false};
-  asio::io_context io;
-  auto work = asio::make_work_guard(io);
-  std::optional<asio::ssl::context> tls;
-  if (!o.insecure) tls.emplace(en::make_server_tls_context({o.ca, o.cert, o.key, o.tls_keylog}));
   if (!o.tls_keylog.empty()) {
     spdlog::warn(
         "--tls-keylog {}: every robot's TLS session secrets are written to this file; whoever "
         "has it decrypts the traffic. Debugging only.",
         o.tls_keylog);
   }
-  en::Server server(io, cfg, tls ? &*tls : nullptr, pipeline, metrics);
+}
+
+// The codec operating points and the detector: one backend instance per decoder plus one for the
+// detector, all owned here for the life of the process.
+struct Models {
+  std::vector<std::unique_ptr<infer::Backend>> backends;
+  std::map<std::uint64_t, infer::Codec> codecs;
+  net::ModelCatalog catalog;  // what HELLO is checked against
+  std::unique_ptr<infer::TwoStageDetector> detector;
+};
+
+void load_codecs(const Options& o, Models& models) {
+  for (const auto& pair : o.codecs) {
+    const auto eq = pair.find('=');
+    if (eq == std::string::npos) throw std::runtime_error("--codec wants EGM=DECODER, got " + pair);
+    auto model = infer::load_codec_model(pair.substr(0, eq));
+    infer::BackendOptions bo;
+    bo.kind = o.backend;
+    bo.threads = o.threads;
+    bo.graphs[static_cast<std::size_t>(infer::Graph::kDecoder)] = {
+        pair.substr(eq + 1), {"latent"}, {"rgb"}};
+    models.backends.push_back(infer::make_backend(bo));
+    models.catalog.add(model.model_id, {model.latent_channels, model.downsample});
+    spdlog::info("codec {:#018x}: {} latent channels, f = {}, decoder {}", model.model_id,
+                 model.latent_channels, model.downsample, pair.substr(eq + 1));
+    models.codecs.emplace(model.model_id,
+                          infer::Codec{std::move(model), models.backends.back().get()});
+  }
+}
+
+void load_detector(const Options& o, Models& models) {
+  if (o.detector_dir.empty()) throw std::runtime_error("--detector-dir is required");
+  const fs::path dd(o.detector_dir);
+  infer::BackendOptions det;
+  det.kind = o.backend;
+  det.threads = o.threads;
+  const auto ext = graph_ext(o.backend);
+  det.graphs[static_cast<std::size_t>(infer::Graph::kBackbone)] = {
+      (dd / ("backbone_rpn" + ext)).string(), {"image"}, {"features", "rpn_logits", "rpn_deltas"}};
+  det.graphs[static_cast<std::size_t>(infer::Graph::kRoiHead)] = {
+      (dd / ("roi_head" + ext)).string(), {"pooled"}, {"cls_logits", "bbox_deltas"}};
+  models.backends.push_back(infer::make_backend(det));
+  models.detector = std::make_unique<infer::TwoStageDetector>(
+      *models.backends.back(), edgegrasp::detect::load_params(dd / "detector.cfg"));
+  spdlog::info("detector from {} on backend {}", o.detector_dir, o.backend);
+}
+
+Models load_models(const Options& o) {
+  Models models;
+  load_codecs(o, models);
+  load_detector(o, models);
+  return models;
+}
+
+edgegrasp::server::batch::BatcherOptions batching_options(const Options& o) {
+  edgegrasp::server::batch::BatcherOptions batching;
+  batching.max_batch = o.max_batch;
+  batching.max_delay = std::chrono::milliseconds(o.max_delay_ms);
+  batching.workers = o.workers;
+  batching.max_queue = std::chrono::milliseconds(o.max_queue_ms);
+  return batching;
+}
+
+net::ServerConfig server_config(const Options& o, const Models& models) {
+  net::ServerConfig cfg;
+  cfg.limits.max_connections = o.max_connections;
+  cfg.limits.max_pending = o.max_pending;
+  cfg.limits.max_pending_per_source = o.max_pending_per_source;
+  cfg.limits.max_sessions_per_device = o.max_sessions_per_device;
+  cfg.limits.device_policy = o.device_session_policy == "refuse-new"
+                                 ? net::DevicePolicy::kRefuseNew
+                                 : net::DevicePolicy::kReplaceOldest;
+  cfg.limits.handshake_timeout = std::chrono::milliseconds(o.handshake_timeout_ms);
+  cfg.limits.idle_timeout = std::chrono::milliseconds(o.idle_timeout_ms);
+  cfg.limits.drain_timeout = std::chrono::milliseconds(o.drain_timeout_ms);
+  cfg.limits.max_payload = o.max_payload;
+  cfg.schemes =
+      protocol::scheme_bit(protocol::Scheme::kJpeg) | protocol::scheme_bit(protocol::Scheme::kRaw);
+  if (!models.codecs.empty()) cfg.schemes |= protocol::scheme_bit(protocol::Scheme::kLatent);
+  cfg.models = models.catalog;
+  if (!o.allowlist.empty()) {
+    cfg.allowlist = net::Allowlist::load(o.allowlist);
+    spdlog::info("allowlist {}: {} devices", o.allowlist, cfg.allowlist->size());
+  } else if (!o.insecure) {
+    spdlog::warn("no --allowlist: every device with a certificate from the CA may connect");
+  }
+  cfg.limits = fit_descriptors(cfg.limits);
+  return cfg;
+}
+
+std::vector<std::pair<int, int>> warmup_sizes(const Options& o) {
+  std::vector<std::pair<int, int>> sizes;
+  for (const auto& text : o.warmup_sizes) sizes.push_back(parse_size(text));
+  return sizes;
+}
+
+// "PORT METRICS_PORT [PROBE_PORT]", written atomically (tests start the server on port 0).
+void write_port_file(const std::string& path, std::uint16_t port, std::uint16_t metrics_port,
+                     std::optional<std::uint16_t> probe_port) {
+  const auto tmp = path + ".tmp";
+  std::ofstream(tmp) << port << " " << metrics_port << (probe_port ? " " : "")
+                     << (probe_port ? std::to_string(*probe_port) : "") << "\n";
+  fs::rename(tmp, path);
+}
+
+int run(const Options& o) {
+  configure_logging(o);
+  check_transport(o);
+  Models models = load_models(o);
+  metrics::ServerMetrics server_metrics;
+  infer::Pipeline pipeline(batching_options(o), models.codecs, *models.detector, server_metrics);
+  const net::ServerConfig cfg = server_config(o, models);
+  const auto sizes = warmup_sizes(o);
+
+  std::atomic<bool> ready{false};
+  std::atomic<bool> stopping{false};
+  asio::io_context io;
+  auto work = asio::make_work_guard(io);
+  std::optional<asio::ssl::context> tls;
+  if (!o.insecure) tls.emplace(net::make_server_tls_context({o.ca, o.cert, o.key, o.tls_keylog}));
+  net::Server server(io, cfg, tls ? &*tls : nullptr, pipeline, server_metrics);
   server.listen({asio::ip::make_address(o.host), o.port});
   const auto is_ready = [&ready] { return ready.load(); };
-  em::HttpServer http(io, {asio::ip::make_address(o.metrics_host), o.metrics_port},
-                      {[&metrics] { return em::render_prometheus(metrics); }, is_ready});
+  metrics::HttpServer http(
+      io, {asio::ip::make_address(o.metrics_host), o.metrics_port},
+      {[&server_metrics] { return metrics::render_prometheus(server_metrics); }, is_ready});
   // Probes only (no /metrics, whose labels name devices): for a kubelet or a balancer that must
   // reach the pod while /metrics stays on loopback.
-  std::optional<em::HttpServer> probes;
+  std::optional<metrics::HttpServer> probes;
   if (!o.probe_host.empty()) {
     probes.emplace(io, asio::ip::tcp::endpoint{asio::ip::make_address(o.probe_host), o.probe_port},
-                   em::HttpServer::Handlers{{}, is_ready});
+                   metrics::HttpServer::Handlers{{}, is_ready});
   }
   http.start();
   if (probes) probes->start();
 
+  // SIGTERM/SIGINT: stop accepting, /readyz 503, let every session drain, then let run() return.
   asio::signal_set signals(io, SIGINT, SIGTERM);
   signals.async_wait([&](const boost::system::error_code& ec, int sig) {
     if (ec) return;
@@ -249,9 +300,9 @@ int run(const Options& o) {
   // inference at a shape pays for allocation and kernel selection (about 1 s on CPU), which a
   // robot's first frame must not.
   try {
-    const auto warm = pipeline.warm_up(warmup_sizes);
+    const auto warm = pipeline.warm_up(sizes);
     spdlog::info("warm-up: {} image sizes through {} codecs and the detector in {:.0f} ms",
-                 warmup_sizes.size(), codecs.size(), warm.count() * 1e3);
+                 sizes.size(), models.codecs.size(), warm.count() * 1e3);
   } catch (...) {
     io.stop();
     for (auto& t : threads) t.join();
@@ -265,10 +316,8 @@ int run(const Options& o) {
                o.insecure ? "plaintext" : "TLS 1.3, mutual auth", o.metrics_host, http.port(),
                probes ? fmt::format(", probes on {}:{}", o.probe_host, probes->port()) : "");
   if (!o.port_file.empty()) {
-    const auto tmp = o.port_file + ".tmp";
-    std::ofstream(tmp) << server.port() << " " << http.port() << (probes ? " " : "")
-                       << (probes ? std::to_string(probes->port()) : "") << "\n";
-    fs::rename(tmp, o.port_file);
+    write_port_file(o.port_file, server.port(), http.port(),
+                    probes ? std::optional<std::uint16_t>(probes->port()) : std::nullopt);
   }
 
   io.run();

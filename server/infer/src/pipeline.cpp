@@ -26,14 +26,14 @@ double seconds(Clock::duration d) {
 }  // namespace
 
 struct Pipeline::Item {
-  const net::FrameWork* work = nullptr;
+  const net::FrameJob* job = nullptr;
   net::FrameOutcome outcome;
   Tensor own_image;             // RAW / JPEG: [1, 3, H, W]
   ImageView image;              // what the detector sees: own_image, or a crop of a decoded batch
   Clock::duration jpeg_time{};  // SPEC §5.4: decode_us is 0 for JPEG, so it counts as detect
   bool failed = false;
 
-  [[nodiscard]] const protocol::Frame& frame() const { return work->frame; }
+  [[nodiscard]] const protocol::Frame& frame() const { return job->frame; }
   void fail(ErrorCode code, std::string detail) {
     failed = true;
     outcome.status = net::FrameOutcome::Status::kFailed;
@@ -72,17 +72,17 @@ Pipeline::Pipeline(batch::BatcherOptions batching, const std::map<std::uint64_t,
   for (const auto& [id, codec] : codecs) {
     if (codec.decoder != nullptr) decoders_.emplace(id, LatentDecoder(codec.model, *codec.decoder));
   }
-  batcher_ = std::make_unique<batch::DynamicBatcher<Job>>(
-      batching, [this](std::vector<Job>& b) { run_batch(b); },
-      [](Job&& job) {
+  batcher_ = std::make_unique<batch::DynamicBatcher<Queued>>(
+      batching, [this](std::vector<Queued>& b) { run_batch(b); },
+      [](Queued&& queued) {
         net::FrameOutcome out;
         out.status = net::FrameOutcome::Status::kDropped;
-        job.done(std::move(out));
+        queued.done(std::move(out));
       },
-      [](Job&& job) {
+      [](Queued&& queued) {
         net::FrameOutcome out;
         out.status = net::FrameOutcome::Status::kExpired;
-        job.done(std::move(out));
+        queued.done(std::move(out));
       });
 }
 
@@ -105,18 +105,18 @@ std::chrono::duration<double> Pipeline::warm_up(std::span<const std::pair<int, i
   return Clock::now() - t0;
 }
 
-void Pipeline::submit(net::FrameWork work, std::function<void(net::FrameOutcome)> done) {
-  const auto key = work.session_id;
-  batcher_->submit(key, Job{std::move(work), std::move(done)});
+void Pipeline::submit(net::FrameJob job, std::function<void(net::FrameOutcome)> done) {
+  const auto key = job.session_id;
+  batcher_->submit(key, Queued{std::move(job), std::move(done)});
 }
 
-void Pipeline::run_batch(std::vector<Job>& batch) {
+void Pipeline::run_batch(std::vector<Queued>& batch) {
   const auto start = Clock::now();
   metrics_.batch_size.observe(static_cast<double>(batch.size()));
   std::vector<Item> items(batch.size());
   for (std::size_t i = 0; i < batch.size(); ++i) {
-    const auto waited = start - batch[i].work.received;
-    items[i].work = &batch[i].work;
+    const auto waited = start - batch[i].job.received;
+    items[i].job = &batch[i].job;
     items[i].outcome.grasps.queue_us = micros(waited);
     metrics_.queue_seconds.observe(seconds(waited));
   }
@@ -133,13 +133,13 @@ void Pipeline::decode_latents(std::vector<Item>& items, std::deque<LatentDecoder
   for (auto& item : items) {
     const auto& f = item.frame();
     if (f.scheme != protocol::Scheme::kLatent) continue;
-    const auto decoder = decoders_.find(item.work->model_id);
+    const auto decoder = decoders_.find(item.job->model_id);
     if (decoder == decoders_.end()) {
       item.fail(ErrorCode::kUnsupportedScheme, "no decoder for this model");
       continue;
     }
     item.attempt([&] { check_latent_shape(f, decoder->second.model()); });
-    if (!item.failed) groups[{item.work->model_id, f.channels, f.height, f.width}].push_back(&item);
+    if (!item.failed) groups[{item.job->model_id, f.channels, f.height, f.width}].push_back(&item);
   }
   for (const auto& [key, members] : groups) {
     std::vector<const protocol::Frame*> frames;

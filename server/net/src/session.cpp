@@ -284,13 +284,12 @@ void Session<Stream>::on_frame(std::uint32_t seq, protocol::Frame &&frame) {
   // frame (bad_field) like any other.
   ctx_->metrics->frame_in(hello_.device_id);
   ++in_flight_;
-  FrameWork work{
+  FrameJob job{
       id_,         hello_.device_id, seq, hello_.model_id, std::move(frame),
       Clock::now()};
-  const auto received = work.received;
-  ctx_->processor->submit(std::move(work), [self = this->shared_from_this(),
-                                            seq,
-                                            received](FrameOutcome outcome) {
+  const auto received = job.received;
+  ctx_->processor->submit(std::move(job), [self = this->shared_from_this(), seq,
+                                           received](FrameOutcome outcome) {
     asio::post(self->stream_.get_executor(),
                [self, seq, received, outcome = std::move(outcome)]() mutable {
                  self->on_outcome(seq, received, std::move(outcome));

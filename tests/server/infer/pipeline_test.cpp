@@ -70,8 +70,8 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-en::FrameWork golden_latent(std::uint64_t session, std::uint32_t seq, std::uint64_t model) {
-  en::FrameWork w;
+en::FrameJob golden_latent(std::uint64_t session, std::uint32_t seq, std::uint64_t model) {
+  en::FrameJob w;
   w.session_id = session;
   w.device = "robot-" + std::to_string(session);
   w.seq = seq;
@@ -88,8 +88,8 @@ en::FrameWork golden_latent(std::uint64_t session, std::uint32_t seq, std::uint6
   return w;
 }
 
-en::FrameWork raw(std::uint64_t session, std::uint32_t seq) {
-  en::FrameWork w;
+en::FrameJob raw(std::uint64_t session, std::uint32_t seq) {
+  en::FrameJob w;
   w.session_id = session;
   w.device = "robot-" + std::to_string(session);
   w.seq = seq;

@@ -35,47 +35,47 @@ constexpr std::uint64_t kModel = 0x1122334455667788ULL;
 class FakeProcessor : public en::FrameProcessor {
  public:
   ~FakeProcessor() override { release(); }
-  void submit(en::FrameWork work, std::function<void(en::FrameOutcome)> done) override {
+  void submit(en::FrameJob job, std::function<void(en::FrameOutcome)> done) override {
     std::unique_lock lock(mutex_);
     ++submitted_;
     if (hold_) {
-      held_.emplace_back(std::move(work), std::move(done));
+      held_.emplace_back(std::move(job), std::move(done));
       return;
     }
     lock.unlock();
-    std::thread([work = std::move(work), done = std::move(done)] { done(answer(work)); }).detach();
+    std::thread([job = std::move(job), done = std::move(done)] { done(answer(job)); }).detach();
   }
   void hold() {
     const std::lock_guard lock(mutex_);
     hold_ = true;
   }
   void release() {
-    std::deque<std::pair<en::FrameWork, std::function<void(en::FrameOutcome)>>> held;
+    std::deque<std::pair<en::FrameJob, std::function<void(en::FrameOutcome)>>> held;
     {
       const std::lock_guard lock(mutex_);
       hold_ = false;
       held.swap(held_);
     }
-    for (auto& [work, done] : held) done(answer(work));
+    for (auto& [job, done] : held) done(answer(job));
   }
   int submitted() const {
     const std::lock_guard lock(mutex_);
     return submitted_;
   }
 
-  static en::FrameOutcome answer(const en::FrameWork& work) {
+  static en::FrameOutcome answer(const en::FrameJob& job) {
     en::FrameOutcome out;
-    if (!work.frame.data.empty() && work.frame.data[0] == 0xEE) {
+    if (!job.frame.data.empty() && job.frame.data[0] == 0xEE) {
       out.status = en::FrameOutcome::Status::kFailed;
       out.error = ep::ErrorCode::kBadField;
       out.detail = "undecodable";
       return out;
     }
     ep::Grasp g;
-    g.cx = static_cast<float>(work.frame.width);
+    g.cx = static_cast<float>(job.frame.width);
     // A frame starting with 0xBB gets an answer the protocol cannot encode (a detector's NaN
     // that slipped past every check before the session).
-    if (!work.frame.data.empty() && work.frame.data[0] == 0xBB) g.cx = std::nanf("");
+    if (!job.frame.data.empty() && job.frame.data[0] == 0xBB) g.cx = std::nanf("");
     g.score = 0.5f;
     out.grasps.grasps.push_back(g);
     out.grasps.detect_us = 7;
@@ -86,7 +86,7 @@ class FakeProcessor : public en::FrameProcessor {
   mutable std::mutex mutex_;
   bool hold_ = false;
   int submitted_ = 0;
-  std::deque<std::pair<en::FrameWork, std::function<void(en::FrameOutcome)>>> held_;
+  std::deque<std::pair<en::FrameJob, std::function<void(en::FrameOutcome)>>> held_;
 };
 
 ep::Hello hello_for(const std::string& device, std::uint64_t model = kModel) {

@@ -33,7 +33,7 @@ class Pipeline final : public net::FrameProcessor {
            GraspDetector& detector, metrics::ServerMetrics& metrics);
   ~Pipeline() override;
 
-  void submit(net::FrameWork work, std::function<void(net::FrameOutcome)> done) override;
+  void submit(net::FrameJob job, std::function<void(net::FrameOutcome)> done) override;
   // Runs every codec's decoder and the detector once per (width, height) image size, on the
   // calling thread, before any frame: the first inference at a shape allocates and picks kernels.
   // Returns the time it took; throws what a backend throws (a model that cannot run at start).
@@ -41,12 +41,12 @@ class Pipeline final : public net::FrameProcessor {
   void stop();  // runs what is queued, then stops the workers
 
  private:
-  struct Job {
-    net::FrameWork work;
+  struct Queued {  // a job waiting in the batcher, with the session's completion
+    net::FrameJob job;
     std::function<void(net::FrameOutcome)> done;
   };
   struct Item;  // one frame's progress through a batch
-  void run_batch(std::vector<Job>& batch);
+  void run_batch(std::vector<Queued>& batch);
   void decode_latents(std::vector<Item>& items, std::deque<LatentDecoder::Batch>& decoded);
   static void decode_images(std::vector<Item>& items);
   void detect(std::vector<Item>& items);
@@ -54,7 +54,7 @@ class Pipeline final : public net::FrameProcessor {
   std::map<std::uint64_t, LatentDecoder> decoders_;  // the codecs that have a decoder
   GraspDetector& detector_;
   metrics::ServerMetrics& metrics_;
-  std::unique_ptr<batch::DynamicBatcher<Job>> batcher_;
+  std::unique_ptr<batch::DynamicBatcher<Queued>> batcher_;
 };
 
 }  // namespace edgegrasp::server::infer

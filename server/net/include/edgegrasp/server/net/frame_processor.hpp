@@ -12,7 +12,9 @@ namespace edgegrasp::server::net {
 
 using Clock = std::chrono::steady_clock;
 
-struct FrameWork {
+// One frame handed from a session to the processor: it owns the frame's bytes (copied once out
+// of the session's read buffer) for as long as the frame waits and runs.
+struct FrameJob {
   std::uint64_t session_id = 0;  // latest-wins key: one waiting frame per connection
   std::string device;
   std::uint32_t seq = 0;
@@ -39,7 +41,7 @@ class FrameProcessor {
   virtual ~FrameProcessor() = default;
   // Takes the frame; calls `done` exactly once, from any thread, with its outcome. Must not
   // call `done` inline before returning (sessions rely on that to keep their strand order).
-  virtual void submit(FrameWork work, std::function<void(FrameOutcome)> done) = 0;
+  virtual void submit(FrameJob job, std::function<void(FrameOutcome)> done) = 0;
 };
 
 }  // namespace edgegrasp::server::net
