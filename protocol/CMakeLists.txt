@@ -4,6 +4,7 @@ add_library(edgegrasp_protocol
   src/error_code.cpp
   src/header.cpp
   src/messages.cpp
+  src/message_view.cpp
   src/payload.cpp
   src/encoder.cpp
   src/parser.cpp)

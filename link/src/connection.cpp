@@ -127,7 +127,9 @@ std::optional<protocol::Envelope> Connection::receive(std::chrono::milliseconds 
     const auto before = in.size();
     auto event = d.parser.next(in);
     d.pending_offset += before - in.size();
-    if (event.kind == protocol::ParseEvent::Kind::kMessage) return d.parser.message();
+    if (event.kind == protocol::ParseEvent::Kind::kMessage) {
+      return protocol::to_owned(d.parser.message());
+    }
     if (event.kind == protocol::ParseEvent::Kind::kError) {
       throw LinkError("corrupt stream from server: " + event.detail);
     }

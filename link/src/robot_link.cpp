@@ -284,17 +284,17 @@ struct RobotLink::Impl {
       }
       if (event.kind == protocol::ParseEvent::Kind::kNeedMore) continue;
       // The server sends nothing else before HELLO_ACK, so nothing after it can be in `in` yet.
-      auto& message = parser.message().message;
-      if (auto* ack = std::get_if<protocol::HelloAck>(&message)) {
+      const auto& message = parser.message().message;
+      if (const auto* ack = std::get_if<protocol::HelloAckView>(&message)) {
         if (ack->status != protocol::ErrorCode::kOk) {
           throw ConnectionEnded("HELLO refused: " + std::string(protocol::to_string(ack->status)) +
-                                ": " + ack->reason);
+                                ": " + std::string(ack->reason));
         }
-        co_return *ack;
+        co_return protocol::to_owned(*ack);
       }
-      if (auto* error = std::get_if<protocol::Error>(&message)) {
+      if (const auto* error = std::get_if<protocol::ErrorView>(&message)) {
         throw ConnectionEnded("server sent ERROR " + std::string(protocol::to_string(error->code)) +
-                              ": " + error->text);
+                              ": " + std::string(error->text));
       }
       throw ConnectionEnded("expected HELLO_ACK, got " +
                             std::string(protocol::to_string(protocol::type_of(message))));
@@ -353,9 +353,9 @@ struct RobotLink::Impl {
     }
   }
 
-  void on_message(Session& s, protocol::Envelope& envelope) {
-    auto& message = envelope.message;
-    if (auto* grasps = std::get_if<protocol::Grasps>(&message)) {
+  void on_message(Session& s, const protocol::EnvelopeView& envelope) {
+    const auto& message = envelope.message;
+    if (const auto* grasps = std::get_if<protocol::GraspsView>(&message)) {
       const auto it = s.in_flight.find(grasps->frame_seq);
       if (it == s.in_flight.end()) return;  // not a frame of this connection: never delivered
       LinkEvent e;
@@ -363,7 +363,7 @@ struct RobotLink::Impl {
       e.epoch = s.epoch;
       e.frame = it->second;
       e.seq = grasps->frame_seq;
-      e.grasps = std::move(*grasps);
+      e.grasps = protocol::to_owned(*grasps);
       // Older frames still in the map were dropped by the server (latest frame wins, SPEC
       // §7.4): they will never be answered, so say so now rather than let the robot wait.
       for (auto older = s.in_flight.begin(); older != it; ++older) {
@@ -371,7 +371,7 @@ struct RobotLink::Impl {
       }
       s.in_flight.erase(s.in_flight.begin(), std::next(it));
       emit(std::move(e));
-    } else if (auto* pong = std::get_if<protocol::Pong>(&message)) {
+    } else if (const auto* pong = std::get_if<protocol::Pong>(&message)) {
       LinkEvent e;
       e.kind = LinkEvent::Kind::kRtt;
       e.epoch = s.epoch;
@@ -379,11 +379,11 @@ struct RobotLink::Impl {
       e.rtt = std::chrono::microseconds(now_us >= pong->echo_us ? now_us - pong->echo_us : 0);
       e.tcp = read_tcp_info(s.socket().native_handle());
       emit(std::move(e));
-    } else if (auto* error = std::get_if<protocol::Error>(&message)) {
+    } else if (const auto* error = std::get_if<protocol::ErrorView>(&message)) {
       LinkEvent e;
       e.kind = LinkEvent::Kind::kServerError;
       e.epoch = s.epoch;
-      e.detail = std::string(protocol::to_string(error->code)) + ": " + error->text;
+      e.detail = std::string(protocol::to_string(error->code)) + ": " + std::string(error->text);
       emit(std::move(e));
       throw ConnectionEnded("server sent ERROR " + e.detail);
     } else if (std::holds_alternative<protocol::Bye>(message)) {

@@ -4,7 +4,7 @@
 #include <cstring>
 
 #if defined(__x86_64__)
-#include <nmmintrin.h>
+#include <immintrin.h>
 #elif defined(__aarch64__)
 #include <arm_acle.h>
 #include <asm/hwcap.h>
@@ -70,6 +70,145 @@ __attribute__((target("sse4.2"))) std::uint32_t update_hw(std::uint32_t crc, con
 bool has_hw() {
   return __builtin_cpu_supports("sse4.2");
 }
+
+// ---- Folding with carry-less multiplies (AVX-512 VPCLMULQDQ) ----
+// A 16-byte block loaded little-endian is the bit-reflected form of a degree-<128 polynomial
+// X = A·x^64 + B (A in the low qword: the wire's first bytes carry the highest powers). For
+// reflected 64-bit operands, clmul(rev(a), rev(b)) = rev128(a·b·x), so with
+//   k_a = x^(D+63) mod P and k_b = x^(D-1) mod P (each reflected into a qword's top 32 bits),
+//   clmul(A, k_a) ^ clmul(B, k_b) ≡ X·x^D (mod P), a polynomial of degree < 96.
+// Folding advances a lane by D bits with two multiplies; XOR the next block in and repeat. What
+// remains is one 16-byte block R ≡ the message (mod P), and the CRC instruction over R from
+// state 0 gives R·x^32 mod P, the CRC register, so no Barrett reduction is needed. The initial
+// register enters as an XOR into the first 4 bytes (r·x^(8n) = (r·x^(8n-32))·x^32).
+
+// x^n mod P, non-reflected (bit i = coefficient of x^i); P = 0x1EDC6F41 with x^32 implied.
+constexpr std::uint32_t x_pow_mod(std::uint32_t n) {
+  std::uint32_t r = 1;
+  for (std::uint32_t i = 0; i < n; ++i) r = (r << 1) ^ ((r & 0x80000000u) != 0 ? 0x1EDC6F41u : 0u);
+  return r;
+}
+constexpr std::uint64_t reflected_qword(std::uint32_t poly) {
+  std::uint32_t rev = 0;
+  for (int i = 0; i < 32; ++i) rev |= ((poly >> i) & 1u) << (31 - i);
+  return std::uint64_t{rev} << 32;
+}
+struct FoldConstants {
+  std::uint64_t a, b;
+};
+constexpr FoldConstants fold_by(std::uint32_t bits) {
+  return {reflected_qword(x_pow_mod(bits + 63)), reflected_qword(x_pow_mod(bits - 1))};
+}
+constexpr FoldConstants kFold128 = fold_by(128);
+constexpr FoldConstants kFold256 = fold_by(256);
+constexpr FoldConstants kFold384 = fold_by(384);
+// kFoldBlocks[k]: advance by k 64-byte blocks (index 0 unused).
+constexpr FoldConstants kFoldBlocks[7] = {
+    {}, fold_by(512), fold_by(1024), fold_by(1536), fold_by(2048), fold_by(2560), fold_by(3072)};
+constexpr std::size_t kMinFoldBytes = 256;  // below: the CRC instruction alone
+
+#define EDGEGRASP_FOLD_TARGET __attribute__((target("avx512f,vpclmulqdq,pclmul,sse4.2")))
+
+EDGEGRASP_FOLD_TARGET inline __m128i constants128(FoldConstants k) {
+  return _mm_set_epi64x(static_cast<long long>(k.b), static_cast<long long>(k.a));
+}
+EDGEGRASP_FOLD_TARGET inline __m512i constants512(FoldConstants k) {
+  const auto a = static_cast<long long>(k.a);
+  const auto b = static_cast<long long>(k.b);
+  return _mm512_set_epi64(b, a, b, a, b, a, b, a);
+}
+EDGEGRASP_FOLD_TARGET inline __m128i fold128(__m128i x, __m128i k) {
+  return _mm_xor_si128(_mm_clmulepi64_si128(x, k, 0x00), _mm_clmulepi64_si128(x, k, 0x11));
+}
+// x advanced by the constants' distance, XOR next (per 128-bit lane).
+EDGEGRASP_FOLD_TARGET inline __m512i fold512(__m512i x, __m512i k, __m512i next) {
+  return _mm512_ternarylogic_epi64(_mm512_clmulepi64_epi128(x, k, 0x00),
+                                   _mm512_clmulepi64_epi128(x, k, 0x11), next, 0x96);
+}
+// The next 64 bytes at `at`, also stored to dst + at when copying.
+template <bool kCopy>
+EDGEGRASP_FOLD_TARGET inline __m512i take512(const std::uint8_t* src, std::uint8_t* dst,
+                                             std::size_t at) {
+  const __m512i v = _mm512_loadu_si512(src + at);
+  if constexpr (kCopy) _mm512_storeu_si512(dst + at, v);
+  return v;
+}
+
+// CRC of src[0, n) continued from `crc`; with kCopy, src is also copied to dst in the same pass
+// (the bytes are loaded once). `dst` is not touched (may be null) without kCopy.
+template <bool kCopy>
+EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* src,
+                                         std::uint8_t* dst, std::size_t n) {
+  if (n < kMinFoldBytes) {
+    if constexpr (kCopy) std::memcpy(dst, src, n);
+    return update_hw(crc, src, n);
+  }
+  const __m512i k2048 = constants512(kFoldBlocks[4]);  // 4 registers of 64 bytes
+  __m512i x0 =
+      _mm512_xor_si512(take512<kCopy>(src, dst, 0), _mm512_set_epi64(0, 0, 0, 0, 0, 0, 0, crc));
+  __m512i x1 = take512<kCopy>(src, dst, 64);
+  __m512i x2 = take512<kCopy>(src, dst, 128);
+  __m512i x3 = take512<kCopy>(src, dst, 192);
+  std::size_t at = 256;
+  for (; n - at >= 256; at += 256) {
+    x0 = fold512(x0, k2048, take512<kCopy>(src, dst, at));
+    x1 = fold512(x1, k2048, take512<kCopy>(src, dst, at + 64));
+    x2 = fold512(x2, k2048, take512<kCopy>(src, dst, at + 128));
+    x3 = fold512(x3, k2048, take512<kCopy>(src, dst, at + 192));
+  }
+  // What is left: the four registers and `tail` (0..3) 64-byte blocks. Register i is
+  // 512·(3 - i + tail) bits from the end, block t 512·(tail - 1 - t): every one is folded by its
+  // own distance in parallel and XORed, one multiply deep instead of a chain of up to six.
+  const std::size_t tail = (n - at) / 64;
+  const __m512i zero = _mm512_setzero_si512();
+  __m512i x =
+      _mm512_ternarylogic_epi64(fold512(x0, constants512(kFoldBlocks[3 + tail]), zero),
+                                fold512(x1, constants512(kFoldBlocks[2 + tail]), zero),
+                                fold512(x2, constants512(kFoldBlocks[1 + tail]), zero), 0x96);
+  x = tail == 0 ? _mm512_xor_si512(x, x3)
+                : _mm512_xor_si512(x, fold512(x3, constants512(kFoldBlocks[tail]), zero));
+  for (std::size_t t = 0; t < tail; ++t, at += 64) {
+    const __m512i block = take512<kCopy>(src, dst, at);
+    const std::size_t distance = tail - 1 - t;
+    x = distance == 0 ? _mm512_xor_si512(x, block)
+                      : fold512(block, constants512(kFoldBlocks[distance]), x);
+  }
+  // The four 128-bit lanes, oldest first, are 384, 256, 128 and 0 bits from the end.
+  alignas(64) std::uint8_t lanes[64];
+  _mm512_store_si512(lanes, x);
+  __m128i r = _mm_xor_si128(
+      fold128(_mm_load_si128(reinterpret_cast<const __m128i*>(lanes)), constants128(kFold384)),
+      fold128(_mm_load_si128(reinterpret_cast<const __m128i*>(lanes + 16)),
+              constants128(kFold256)));
+  r = _mm_xor_si128(r, fold128(_mm_load_si128(reinterpret_cast<const __m128i*>(lanes + 32)),
+                               constants128(kFold128)));
+  r = _mm_xor_si128(r, _mm_load_si128(reinterpret_cast<const __m128i*>(lanes + 48)));
+  const __m128i k128 = constants128(kFold128);
+  for (; n - at >= 16; at += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + at));
+    if constexpr (kCopy) _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + at), v);
+    r = _mm_xor_si128(fold128(r, k128), v);
+  }
+  std::uint64_t c = _mm_crc32_u64(0, static_cast<std::uint64_t>(_mm_cvtsi128_si64(r)));
+  c = _mm_crc32_u64(c, static_cast<std::uint64_t>(_mm_extract_epi64(r, 1)));
+  if constexpr (kCopy) std::memcpy(dst + at, src + at, n - at);
+  return update_hw(static_cast<std::uint32_t>(c), src + at, n - at);
+}
+
+EDGEGRASP_FOLD_TARGET std::uint32_t update_fold(std::uint32_t crc, const std::uint8_t* p,
+                                                std::size_t n) {
+  return fold<false>(crc, p, nullptr, n);
+}
+EDGEGRASP_FOLD_TARGET std::uint32_t copy_fold(std::uint32_t crc, const std::uint8_t* src,
+                                              std::uint8_t* dst, std::size_t n) {
+  return fold<true>(crc, src, dst, n);
+}
+#undef EDGEGRASP_FOLD_TARGET
+
+bool has_fold() {
+  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("vpclmulqdq") &&
+         __builtin_cpu_supports("pclmul") && __builtin_cpu_supports("sse4.2");
+}
 #elif defined(__aarch64__)
 __attribute__((target("+crc"))) std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p,
                                                         std::size_t n) {
@@ -96,12 +235,34 @@ bool has_hw() {
 #endif
 
 using UpdateFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*, std::size_t);
+using CopyFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*, std::uint8_t*, std::size_t);
+#if defined(__x86_64__)
+const UpdateFn kUpdate = has_fold() ? &update_fold : has_hw() ? &update_hw : &update_portable;
+std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::uint8_t* dst,
+                               std::size_t n) {
+  if (n != 0) std::memcpy(dst, src, n);
+  return kUpdate(crc, dst, n);
+}
+const CopyFn kCopyFn = has_fold() ? &copy_fold : &copy_then_update;
+#else
 const UpdateFn kUpdate = has_hw() ? &update_hw : &update_portable;
+std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::uint8_t* dst,
+                               std::size_t n) {
+  if (n != 0) std::memcpy(dst, src, n);
+  return kUpdate(crc, dst, n);
+}
+const CopyFn kCopyFn = &copy_then_update;
+#endif
 
 }  // namespace
 
 std::uint32_t crc32c(std::span<const std::uint8_t> data, std::uint32_t previous) {
   return ~kUpdate(~previous, data.data(), data.size());
+}
+
+std::uint32_t crc32c_copy(std::span<const std::uint8_t> src, std::uint8_t* dst,
+                          std::uint32_t previous) {
+  return ~kCopyFn(~previous, src.data(), dst, src.size());
 }
 
 std::uint32_t crc32c(std::span<const std::uint8_t> data) {

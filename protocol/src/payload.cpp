@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string_view>
+#include <type_traits>
 
 #include "byte_io.hpp"
 #include "edgegrasp/protocol/limits.hpp"
@@ -13,11 +16,14 @@ namespace {
 using detail::Reader;
 using detail::Writer;
 
+constexpr std::size_t kGraspBytes = 44;       // SPEC.md §5.4
+constexpr std::size_t kFrameFieldBytes = 32;  // SPEC.md §5.3, up to data_length included
+
 FieldCheck bad(std::string detail) {
   return {ErrorCode::kBadField, std::move(detail)};
 }
 
-bool valid_device_id(const std::string& id) {
+bool valid_device_id(std::string_view id) {
   if (id.empty() || id.size() > kMaxDeviceIdLength) return false;
   return std::all_of(id.begin(), id.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
@@ -32,7 +38,7 @@ bool finite(float v) {
 constexpr std::uint32_t kKnownSchemes =
     scheme_bit(Scheme::kLatent) | scheme_bit(Scheme::kJpeg) | scheme_bit(Scheme::kRaw);
 
-FieldCheck check(const Hello& m) {
+FieldCheck check(const HelloView& m) {
   if (m.version_min == 0 || m.version_min > m.version_max) return bad("hello.version range");
   if (!valid_device_id(m.device_id)) return bad("hello.device_id: 1..64 of [A-Za-z0-9._-]");
   if (m.schemes == 0 || (m.schemes & ~kKnownSchemes) != 0) return bad("hello.schemes");
@@ -47,7 +53,7 @@ FieldCheck check(const Hello& m) {
   return {};
 }
 
-FieldCheck check(const HelloAck& m) {
+FieldCheck check(const HelloAckView& m) {
   if (!is_known(static_cast<std::uint16_t>(m.status))) return bad("hello_ack.status");
   const bool accepted = m.status == ErrorCode::kOk;
   if (accepted && m.version == 0) return bad("hello_ack.version");
@@ -57,7 +63,7 @@ FieldCheck check(const HelloAck& m) {
   return {};
 }
 
-FieldCheck check(const Frame& m) {
+FieldCheck check(const FrameView& m) {
   const auto dims_ok = [](std::uint16_t v) { return v >= 1 && v <= kMaxTensorDim; };
   if (!dims_ok(m.channels) || !dims_ok(m.height) || !dims_ok(m.width)) return bad("frame.shape");
   if (!dims_ok(m.image_height) || !dims_ok(m.image_width)) return bad("frame.image size");
@@ -98,7 +104,7 @@ FieldCheck check(const Grasp& g) {
   return {};
 }
 
-FieldCheck check(const Grasps& m) {
+FieldCheck check(const GraspsView& m) {
   if (m.grasps.size() > kMaxGrasps) return bad("grasps.count above 1024");
   for (const auto& g : m.grasps) {
     if (auto c = check(g); !c) return c;
@@ -113,7 +119,7 @@ FieldCheck check(const Pong&) {
   return {};
 }
 
-FieldCheck check(const Error& m) {
+FieldCheck check(const ErrorView& m) {
   if (!is_known(static_cast<std::uint16_t>(m.code)) || m.code == ErrorCode::kOk) {
     return bad("error.code");
   }
@@ -127,7 +133,7 @@ FieldCheck check(const Bye& m) {
 }
 
 // ---- writing ----
-void put(Writer& w, const Hello& m) {
+void put(Writer& w, const HelloView& m) {
   w.put(m.version_min);
   w.put(m.version_max);
   w.str8(m.device_id);
@@ -136,14 +142,14 @@ void put(Writer& w, const Hello& m) {
   w.put(m.latent_channels);
   w.put(m.downsample);
 }
-void put(Writer& w, const HelloAck& m) {
+void put(Writer& w, const HelloAckView& m) {
   w.put(static_cast<std::uint16_t>(m.status));
   w.put(m.version);
   w.put(m.max_payload);
   w.put(m.idle_timeout_ms);
   w.str16(m.reason);
 }
-void put(Writer& w, const Frame& m) {
+void put(Writer& w, const FrameView& m) {
   w.put(m.capture_us);
   w.put(static_cast<std::uint8_t>(m.scheme));
   w.put(std::uint8_t{0});
@@ -157,7 +163,7 @@ void put(Writer& w, const Frame& m) {
   w.put(static_cast<std::uint32_t>(m.data.size()));
   w.bytes(m.data);
 }
-void put(Writer& w, const Grasps& m) {
+void put(Writer& w, const GraspsView& m) {
   w.put(m.frame_seq);
   w.put(m.queue_us);
   w.put(m.decode_us);
@@ -180,7 +186,7 @@ void put(Writer& w, const Pong& m) {
   w.put(m.echo_us);
   w.put(m.server_us);
 }
-void put(Writer& w, const Error& m) {
+void put(Writer& w, const ErrorView& m) {
   w.put(static_cast<std::uint16_t>(m.code));
   w.str16(m.text);
 }
@@ -191,7 +197,7 @@ void put(Writer& w, const Bye& m) {
 // ---- reading ----
 // Each returns false when a reserved field is non-zero or the payload is short; the caller turns
 // that into a bad-field result.
-bool get(Reader& r, Hello& m) {
+bool get(Reader& r, HelloView& m) {
   m.version_min = r.get<std::uint16_t>();
   m.version_max = r.get<std::uint16_t>();
   m.device_id = r.str(r.get<std::uint8_t>());
@@ -201,7 +207,7 @@ bool get(Reader& r, Hello& m) {
   m.downsample = r.get<std::uint16_t>();
   return true;
 }
-bool get(Reader& r, HelloAck& m) {
+bool get(Reader& r, HelloAckView& m) {
   m.status = static_cast<ErrorCode>(r.get<std::uint16_t>());
   m.version = r.get<std::uint16_t>();
   m.max_payload = r.get<std::uint32_t>();
@@ -209,7 +215,7 @@ bool get(Reader& r, HelloAck& m) {
   m.reason = r.str(r.get<std::uint16_t>());
   return true;
 }
-bool get(Reader& r, Frame& m) {
+bool get(Reader& r, FrameView& m) {
   m.capture_us = r.get<std::uint64_t>();
   m.scheme = static_cast<Scheme>(r.get<std::uint8_t>());
   const bool reserved_ok = r.get<std::uint8_t>() == 0;
@@ -222,21 +228,22 @@ bool get(Reader& r, Frame& m) {
   m.zero_point = r.get<std::int32_t>();
   const auto n = r.get<std::uint32_t>();
   if (!r.ok() || n != r.remaining()) return false;
-  const auto data = r.rest();
-  m.data.assign(data.begin(), data.end());
+  m.data = r.rest();
   return reserved_ok;
 }
-bool get(Reader& r, Grasps& m) {
+bool get(Reader& r, GraspsView& m, std::vector<Grasp>& storage) {
   m.frame_seq = r.get<std::uint32_t>();
   m.queue_us = r.get<std::uint32_t>();
   m.decode_us = r.get<std::uint32_t>();
   m.detect_us = r.get<std::uint32_t>();
   const auto count = r.get<std::uint16_t>();
   bool reserved_ok = r.get<std::uint16_t>() == 0;
-  // 44 bytes per grasp: checked before reserving, so a lying count cannot allocate.
-  if (!r.ok() || count > kMaxGrasps || r.remaining() != std::size_t{count} * 44u) return false;
-  m.grasps.resize(count);
-  for (auto& g : m.grasps) {
+  // 44 bytes per grasp: checked before growing the storage, so a lying count cannot allocate.
+  if (!r.ok() || count > kMaxGrasps || r.remaining() != std::size_t{count} * kGraspBytes) {
+    return false;
+  }
+  storage.resize(count);
+  for (auto& g : storage) {
     for (float* v : {&g.cx, &g.cy, &g.width, &g.height, &g.angle, &g.score, &g.object.x0,
                      &g.object.y0, &g.object.x1, &g.object.y1}) {
       *v = r.get<float>();
@@ -244,6 +251,7 @@ bool get(Reader& r, Grasps& m) {
     g.object_id = r.get<std::uint16_t>();
     reserved_ok = reserved_ok && r.get<std::uint16_t>() == 0;
   }
+  m.grasps = storage;
   return reserved_ok;
 }
 bool get(Reader& r, Ping& m) {
@@ -255,7 +263,7 @@ bool get(Reader& r, Pong& m) {
   m.server_us = r.get<std::uint64_t>();
   return true;
 }
-bool get(Reader& r, Error& m) {
+bool get(Reader& r, ErrorView& m) {
   m.code = static_cast<ErrorCode>(r.get<std::uint16_t>());
   m.text = r.str(r.get<std::uint16_t>());
   return true;
@@ -265,52 +273,110 @@ bool get(Reader& r, Bye& m) {
   return true;
 }
 
+// Each message type's fields without the payload, plus its variable part.
+std::size_t size_of(const HelloView& m) {
+  return 2 + 2 + 1 + m.device_id.size() + 8 + 4 + 2 + 2;
+}
+std::size_t size_of(const HelloAckView& m) {
+  return 2 + 2 + 4 + 4 + 2 + m.reason.size();
+}
+std::size_t size_of(const FrameView& m) {
+  return kFrameFieldBytes + m.data.size();
+}
+std::size_t size_of(const GraspsView& m) {
+  return 4 * 4 + 2 + 2 + kGraspBytes * m.grasps.size();
+}
+std::size_t size_of(const Ping&) {
+  return 8;
+}
+std::size_t size_of(const Pong&) {
+  return 16;
+}
+std::size_t size_of(const ErrorView& m) {
+  return 2 + 2 + m.text.size();
+}
+std::size_t size_of(const Bye&) {
+  return 2;
+}
+
+template <typename T>
+bool get_fields(Reader& r, T& m, std::vector<Grasp>& grasps) {
+  if constexpr (std::is_same_v<T, GraspsView>) {
+    return get(r, m, grasps);
+  } else {
+    return get(r, m);
+  }
+}
+
 // `type` is T's message type (read_payload's switch pairs them); it names the message in errors.
 template <typename T>
-FieldCheck read_as(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
+FieldCheck read_as(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
+                   std::vector<Grasp>& grasps) {
   Reader r(payload);
-  T m{};
-  const bool fields_ok = get(r, m);
-  const std::string name(to_string(type));
-  if (!r.ok()) return bad(name + ": payload too short");
-  if (!fields_ok) return bad(name + ": reserved or size");
-  if (!r.done()) return bad(name + ": trailing bytes");
-  if (auto c = check(m); !c) return c;
-  out = std::move(m);
-  return {};
+  T& m = out.emplace<T>();  // read straight into the result (on failure the parser clears it)
+  const bool fields_ok = get_fields(r, m, grasps);
+  if (!r.ok()) return bad(std::string(to_string(type)) + ": payload too short");
+  if (!fields_ok) return bad(std::string(to_string(type)) + ": reserved or size");
+  if (!r.done()) return bad(std::string(to_string(type)) + ": trailing bytes");
+  return check(m);
 }
 
 }  // namespace
 
-FieldCheck validate(const Message& m) {
+FieldCheck validate(const MessageView& m) {
   return std::visit([](const auto& v) { return check(v); }, m);
 }
 
-void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
+FieldCheck validate(const Message& m) {
+  return validate(view(m));
+}
+
+std::size_t payload_size(const MessageView& m) {
+  return std::visit([](const auto& v) { return size_of(v); }, m);
+}
+
+void write_payload(const MessageView& m, std::span<std::uint8_t> out) {
+  if (out.size() != payload_size(m)) throw std::invalid_argument("write_payload: buffer size");
   Writer w(out);
   std::visit([&w](const auto& v) { put(w, v); }, m);
 }
 
-FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
+void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
+  const auto v = view(m);
+  const std::size_t start = out.size();
+  out.resize(start + payload_size(v));
+  write_payload(v, std::span<std::uint8_t>(out).subspan(start));
+}
+
+FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
+                        std::vector<Grasp>& grasps) {
   switch (type) {
     case MessageType::kHello:
-      return read_as<Hello>(type, payload, out);
+      return read_as<HelloView>(type, payload, out, grasps);
     case MessageType::kHelloAck:
-      return read_as<HelloAck>(type, payload, out);
+      return read_as<HelloAckView>(type, payload, out, grasps);
     case MessageType::kFrame:
-      return read_as<Frame>(type, payload, out);
+      return read_as<FrameView>(type, payload, out, grasps);
     case MessageType::kGrasps:
-      return read_as<Grasps>(type, payload, out);
+      return read_as<GraspsView>(type, payload, out, grasps);
     case MessageType::kPing:
-      return read_as<Ping>(type, payload, out);
+      return read_as<Ping>(type, payload, out, grasps);
     case MessageType::kPong:
-      return read_as<Pong>(type, payload, out);
+      return read_as<Pong>(type, payload, out, grasps);
     case MessageType::kError:
-      return read_as<Error>(type, payload, out);
+      return read_as<ErrorView>(type, payload, out, grasps);
     case MessageType::kBye:
-      return read_as<Bye>(type, payload, out);
+      return read_as<Bye>(type, payload, out, grasps);
   }
   return {ErrorCode::kBadType, "unknown message type"};
+}
+
+FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
+  MessageView v;
+  std::vector<Grasp> grasps;
+  auto check = read_payload(type, payload, v, grasps);
+  if (check) out = to_owned(v);
+  return check;
 }
 
 }  // namespace edgegrasp::protocol

@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
         return 1;
       }
       const auto& m = parser.message();
-      const bool same = got < session.size() && m == session[got];
+      const bool same = got < session.size() && ep::to_owned(m) == session[got];
       std::printf("  seq %u %-9s %s\n", m.seq, std::string(to_string(type_of(m.message))).c_str(),
                   same ? "identical" : "DIFFERENT");
       if (!same) return 1;

@@ -125,11 +125,11 @@ class TinyServer {
           break;
         }
         const auto& env = parser.message();
-        if (std::holds_alternative<ep::Hello>(env.message)) {
+        if (std::holds_alternative<ep::HelloView>(env.message)) {
           ep::HelloAck ack;
           ack.max_payload = 4u << 20;
           reply(ack);
-        } else if (std::holds_alternative<ep::Frame>(env.message)) {
+        } else if (std::holds_alternative<ep::FrameView>(env.message)) {
           ++frames_;
           {
             std::lock_guard lock(mutex_);

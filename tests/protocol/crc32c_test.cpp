@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 #include <string_view>
 #include <vector>
@@ -50,4 +51,28 @@ TEST(Crc32c, Continuation_EqualsCrcOfConcatenation) {
   EXPECT_EQ(whole, split);
   EXPECT_EQ(ep::crc32c_portable(bytes(" world"), ep::crc32c_portable(bytes("hello, grasping"))),
             whole);
+}
+
+// Given random buffers of 0..2100 bytes at 8 alignments and a random previous CRC (the folding
+// path starts at 256 bytes and has a branch per 64- and 16-byte tail), when the dispatched CRC
+// and the copying CRC are computed, then both equal the portable loop and the copy is exact,
+// touching no byte outside it.
+TEST(Crc32c, FoldingAndCopying_AgreeWithPortableOnLongInputs) {
+  std::mt19937 rng(11);
+  std::vector<std::uint8_t> buf(2200);
+  for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
+  std::vector<std::uint8_t> dst(2200);
+  for (std::size_t off = 0; off < 8; ++off) {
+    for (std::size_t len = 0; len + off <= 2100; len += (len < 600 ? 1 : 7)) {
+      std::span<const std::uint8_t> d(buf.data() + off, len);
+      const auto previous = static_cast<std::uint32_t>(rng());
+      const auto want = ep::crc32c_portable(d, previous);
+      ASSERT_EQ(ep::crc32c(d, previous), want) << "off " << off << " len " << len;
+      std::fill(dst.begin(), dst.end(), 0x5A);
+      ASSERT_EQ(ep::crc32c_copy(d, dst.data() + 1, previous), want) << "off " << off;
+      ASSERT_TRUE(std::equal(d.begin(), d.end(), dst.begin() + 1)) << "len " << len;
+      ASSERT_EQ(dst[0], 0x5A);
+      ASSERT_EQ(dst[1 + len], 0x5A);
+    }
+  }
 }

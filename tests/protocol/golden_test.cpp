@@ -29,7 +29,7 @@ TEST(ProtocolGolden, Parse_GoldenBytesGiveTheMessage) {
     const auto ev = parser.next(in);
     ASSERT_EQ(ev.kind, ep::ParseEvent::Kind::kMessage) << stem << ": " << ev.detail;
     EXPECT_TRUE(in.empty()) << stem;
-    EXPECT_EQ(parser.message(), envelope) << stem;
+    EXPECT_EQ(ep::to_owned(parser.message()), envelope) << stem;
   }
 }
 

@@ -30,7 +30,7 @@ std::vector<ep::Envelope> parse_chunked(const std::vector<std::uint8_t>& stream,
       if (ev.kind == Kind::kNeedMore) break;
       EXPECT_EQ(ev.kind, Kind::kMessage) << ev.detail;
       if (ev.kind != Kind::kMessage) return out;
-      out.push_back(std::move(parser.message()));
+      out.push_back(ep::to_owned(parser.message()));
     }
   }
   EXPECT_EQ(parser.buffered(), 0u);
@@ -161,4 +161,98 @@ TEST(ProtocolParser, ValidCrcBadFields_IsBadField) {
   const auto ev = parser.next(in);
   EXPECT_EQ(ev.error, ep::ErrorCode::kBadField);
   EXPECT_NE(ev.detail.find("RAW"), std::string::npos) << ev.detail;
+}
+
+namespace {
+ep::Frame sample_frame(std::size_t data_bytes) {
+  ep::Frame f;
+  f.scheme = ep::Scheme::kLatent;
+  f.channels = 16;
+  f.height = 30;
+  f.width = 40;
+  f.image_height = 240;
+  f.image_width = 320;
+  f.scale = 0.5f;
+  f.data.resize(data_bytes);
+  for (std::size_t i = 0; i < data_bytes; ++i) f.data[i] = static_cast<std::uint8_t>(i * 7);
+  return f;
+}
+bool points_into(std::span<const std::uint8_t> part, std::span<const std::uint8_t> whole) {
+  return !part.empty() && part.data() >= whole.data() &&
+         part.data() + part.size() <= whole.data() + whole.size();
+}
+}  // namespace
+
+// Given a FRAME that arrives whole in one call, its data is a view of the bytes fed: the parser
+// copies nothing.
+TEST(ProtocolParser, WholeFrameInOneCall_DataViewsTheBytesFed) {
+  const auto f = sample_frame(1200);
+  const auto bytes = ep::encode(ep::Envelope{3, f});
+  ep::Parser parser;
+  std::span<const std::uint8_t> in(bytes);
+  ASSERT_EQ(parser.next(in).kind, Kind::kMessage);
+  const auto& view = std::get<ep::FrameView>(parser.message().message);
+  EXPECT_TRUE(points_into(view.data, bytes));
+  EXPECT_EQ(ep::to_owned(view), f);
+  EXPECT_EQ(parser.buffered(), 0u);
+}
+
+// Given a FRAME split over two calls, the data is gathered once into the parser's buffer (not a
+// view of either chunk), equals what was sent, and the next frame parses after it.
+TEST(ProtocolParser, FrameAcrossCalls_GatheredOnceIntoTheParsersBuffer) {
+  const auto f = sample_frame(5000);
+  auto bytes = ep::encode(ep::Envelope{3, f});
+  ep::encode(ep::Envelope{4, ep::Ping{8}}, bytes);
+  ep::Parser parser;
+  const std::vector<std::uint8_t> first(bytes.begin(), bytes.begin() + 100);
+  const std::vector<std::uint8_t> second(bytes.begin() + 100, bytes.end());
+  std::span<const std::uint8_t> a(first);
+  ASSERT_EQ(parser.next(a).kind, Kind::kNeedMore);
+  std::span<const std::uint8_t> b(second);
+  ASSERT_EQ(parser.next(b).kind, Kind::kMessage);
+  const auto& view = std::get<ep::FrameView>(parser.message().message);
+  EXPECT_FALSE(points_into(view.data, first));
+  EXPECT_FALSE(points_into(view.data, second));
+  EXPECT_EQ(ep::to_owned(view), f);
+  EXPECT_EQ(parser.message().seq, 3u);
+  ASSERT_EQ(parser.next(b).kind, Kind::kMessage);
+  EXPECT_EQ(std::get<ep::Ping>(parser.message().message).sent_us, 8u);
+  EXPECT_TRUE(b.empty());
+}
+
+// Given GRASPS, HELLO and ERROR, the views carry every field and own() back to what was sent.
+TEST(ProtocolParser, Views_OwnBackToTheMessagesSent) {
+  ep::Grasps g;
+  g.frame_seq = 9;
+  g.detect_us = 12;
+  g.grasps.resize(3, ep::Grasp{10, 11, 20, 10, 0.25f, 0.5f, {0, 0, 30, 30}, 2});
+  ep::Hello h;
+  h.device_id = "arm-01";
+  h.schemes = ep::scheme_bit(ep::Scheme::kRaw);
+  const ep::Error e{ep::ErrorCode::kTimeout, "idle"};
+  std::vector<std::uint8_t> bytes;
+  for (const ep::Message& m : {ep::Message{g}, ep::Message{h}, ep::Message{e}}) {
+    ep::encode(ep::Envelope{static_cast<std::uint32_t>(bytes.size() + 1), m}, bytes);
+  }
+  const auto got = parse_chunked(bytes, {7});
+  ASSERT_EQ(got.size(), 3u);
+  EXPECT_EQ(got[0].message, ep::Message{g});
+  EXPECT_EQ(got[1].message, ep::Message{h});
+  EXPECT_EQ(got[2].message, ep::Message{e});
+}
+
+// Given a view of an owning FRAME, encoding it into a caller-sized buffer gives the same bytes
+// as the owning encoder; a buffer of another size is refused untouched.
+TEST(ProtocolEncoder, ViewIntoCallerBuffer_SameBytesAsTheOwningEncoder) {
+  const auto f = sample_frame(334);
+  const auto want = ep::encode(ep::Envelope{5, f});
+  const ep::Message owned{f};
+  const ep::EnvelopeView v{5, ep::view(owned)};
+  ASSERT_EQ(ep::encoded_size(v.message), want.size());
+  std::vector<std::uint8_t> out(want.size());
+  ep::encode(v, std::span<std::uint8_t>(out));
+  EXPECT_EQ(out, want);
+  std::vector<std::uint8_t> short_buffer(want.size() - 1, 0xAA);
+  EXPECT_THROW(ep::encode(v, std::span<std::uint8_t>(short_buffer)), std::invalid_argument);
+  EXPECT_EQ(short_buffer, std::vector<std::uint8_t>(want.size() - 1, 0xAA));
 }

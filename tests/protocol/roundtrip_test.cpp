@@ -20,7 +20,7 @@ ep::Envelope round_trip(const ep::Envelope& e) {
   const auto ev = parser.next(in);
   EXPECT_EQ(ev.kind, ep::ParseEvent::Kind::kMessage) << ev.detail;
   EXPECT_TRUE(in.empty());
-  return parser.message();
+  return ep::to_owned(parser.message());
 }
 ep::Hello valid_hello() {
   ep::Hello h;

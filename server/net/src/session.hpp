@@ -42,9 +42,9 @@ class Session : public SessionHandle, public std::enable_shared_from_this<Sessio
   void on_handshake(const boost::system::error_code& ec);
   void do_read();
   void on_read(const boost::system::error_code& ec, std::size_t n);
-  void handle(protocol::Envelope& envelope);
-  void on_hello(const protocol::Hello& hello);
-  void on_frame(std::uint32_t seq, protocol::Frame&& frame);
+  void handle(const protocol::EnvelopeView& envelope);
+  void on_hello(const protocol::HelloView& hello);
+  void on_frame(std::uint32_t seq, const protocol::FrameView& frame);
   void on_outcome(std::uint32_t seq, Clock::time_point received, FrameOutcome&& outcome);
   void refuse(protocol::ErrorCode code, std::string reason);
   void protocol_error(protocol::ErrorCode code, std::string text);

@@ -2,7 +2,8 @@
 // The first input byte picks a chunking; the rest is the stream. Properties checked:
 //  - no crash, no out-of-bounds access (ASan), no UB (UBSan), bounded buffering;
 //  - every message the parser accepts passes validate() and re-encodes to exactly the bytes it
-//    was parsed from (the format has one encoding per message).
+//    was parsed from (the format has one encoding per message), both from the parser's view and
+//    from its owning copy (to_owned).
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -38,6 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       if (!std::equal(reencoded.begin(), reencoded.end(), original.begin(), original.end())) {
         __builtin_trap();
       }
+      if (ep::encode(ep::to_owned(msg)) != reencoded) __builtin_trap();
       frame_start = pos;
     }
     if (parser.buffered() > ep::kHeaderSize + (1u << 20)) __builtin_trap();

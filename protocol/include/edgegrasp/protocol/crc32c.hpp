@@ -15,6 +15,12 @@ std::uint32_t crc32c(std::span<const std::uint8_t> data);
 // Continues a CRC: `crc32c(b, crc32c(a))` equals the CRC of `a` followed by `b`.
 std::uint32_t crc32c(std::span<const std::uint8_t> data, std::uint32_t previous);
 
+// Copies `src` to `dst` (src.size() bytes, not overlapping) and returns the CRC of `src`
+// continued from `previous`, loading each byte once where the CPU folds with VPCLMULQDQ: the
+// parser's one copy of a payload that spans reads costs about one memcpy, CRC included.
+std::uint32_t crc32c_copy(std::span<const std::uint8_t> src, std::uint8_t* dst,
+                          std::uint32_t previous = 0);
+
 // The portable slice-by-8 loop alone (for tests and benchmarks of the dispatch).
 std::uint32_t crc32c_portable(std::span<const std::uint8_t> data, std::uint32_t previous = 0);
 

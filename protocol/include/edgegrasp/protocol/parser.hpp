@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -10,7 +11,7 @@
 #include "edgegrasp/protocol/error_code.hpp"
 #include "edgegrasp/protocol/header.hpp"
 #include "edgegrasp/protocol/limits.hpp"
-#include "edgegrasp/protocol/messages.hpp"
+#include "edgegrasp/protocol/message_view.hpp"
 
 namespace edgegrasp::protocol {
 
@@ -36,27 +37,38 @@ class Parser {
   // checked once it is complete.
   ParseEvent next(std::span<const std::uint8_t>& in);
 
-  // The message completed by the last kMessage event; valid until the next call to next().
-  Envelope& message() { return message_; }
+  // The message completed by the last kMessage event, parsed in place: its strings, FRAME data
+  // and grasps are views into the bytes of the last call's `in` (a frame that arrived whole in
+  // it) or into the parser's own buffer (one that spanned calls). Valid until the next call to
+  // next(), and only while those bytes are untouched; to_owned() copies what must live longer.
+  [[nodiscard]] const EnvelopeView& message() const { return message_; }
 
-  bool failed() const { return state_ == State::kFailed; }
+  [[nodiscard]] bool failed() const { return state_ == State::kFailed; }
   // Bytes held of an incomplete frame (header or payload).
-  std::size_t buffered() const { return header_fill_ + payload_.size(); }
+  [[nodiscard]] std::size_t buffered() const {
+    return state_ == State::kPayload ? kHeaderSize + payload_fill_ : header_fill_;
+  }
   // Tighten or relax the payload limit (e.g. to the value HELLO_ACK announced), up to 16 MiB.
   void set_max_payload(std::uint32_t max_payload);
 
  private:
   enum class State { kHeader, kPayload, kFailed };
   ParseEvent fail(ErrorCode code, std::string detail);
-  ParseEvent finish(std::span<const std::uint8_t> payload);
+  ParseEvent finish(std::span<const std::uint8_t> payload, std::uint32_t payload_crc);
 
   Limits limits_;
   State state_ = State::kHeader;
   std::array<std::uint8_t, kHeaderSize> header_bytes_{};
   std::size_t header_fill_ = 0;
   Header header_{};
-  std::vector<std::uint8_t> payload_;
-  Envelope message_;
+  // A payload that spans calls: gathered here (grown only to a checked payload_length, kept
+  // across frames, never zero-filled), its CRC-32C taken in the same pass.
+  std::unique_ptr<std::uint8_t[]> payload_;
+  std::size_t payload_capacity_ = 0;
+  std::size_t payload_fill_ = 0;
+  std::uint32_t payload_crc_ = 0;
+  std::vector<Grasp> grasps_;  // GRASPS decoded; message_ views them
+  EnvelopeView message_;
 };
 
 }  // namespace edgegrasp::protocol
