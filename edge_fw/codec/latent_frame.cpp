@@ -15,10 +15,11 @@ std::uint64_t wire_model_id(const model::ModelFile& m) noexcept {
   return id;
 }
 
-protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape latent,
-                             std::int32_t image_h, std::int32_t image_w,
-                             std::span<const std::uint8_t> bitstream, std::uint64_t capture_us) {
-  protocol::Frame f;
+protocol::FrameView latent_frame_view(const model::ModelFile& m, model::TensorShape latent,
+                                      std::int32_t image_h, std::int32_t image_w,
+                                      std::span<const std::uint8_t> bitstream,
+                                      std::uint64_t capture_us) noexcept {
+  protocol::FrameView f;
   f.capture_us = capture_us;
   f.scheme = protocol::Scheme::kLatent;
   f.channels = static_cast<std::uint16_t>(latent.c);
@@ -28,8 +29,14 @@ protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape laten
   f.image_width = static_cast<std::uint16_t>(image_w);
   f.scale = m.latent_step();
   f.zero_point = 0;
-  f.data.assign(bitstream.begin(), bitstream.end());
+  f.data = bitstream;
   return f;
+}
+
+protocol::Frame latent_frame(const model::ModelFile& m, model::TensorShape latent,
+                             std::int32_t image_h, std::int32_t image_w,
+                             std::span<const std::uint8_t> bitstream, std::uint64_t capture_us) {
+  return protocol::to_owned(latent_frame_view(m, latent, image_h, image_w, bitstream, capture_us));
 }
 
 }  // namespace edgegrasp::edge_fw::codec

@@ -9,8 +9,10 @@
 #include <new>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/protocol/encoder.hpp"
 #include "golden_files.hpp"
 
 namespace {
@@ -93,6 +95,42 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
       enc->packed_weight_bytes(), static_cast<double>(enc->macs()) / 1e6);
   // Sanity of the plan: far below the sum of all tensors (13 tensors, up to 80·60·96 bytes each).
   EXPECT_LT(enc->arena_bytes(), 2u * 1024u * 1024u);
+}
+
+// The whole send path of a frame up to the socket: given one warm-up frame, when three more are
+// encoded, entropy-coded into a caller buffer, viewed as a LATENT FRAME and encoded onto the wire
+// into a caller-owned buffer, then operator new is never called, and the wire bytes equal what
+// the owning encoder gives for the same frame.
+TEST(EncoderAllocations, SendPathAfterWarmUp_AllocatesNothing) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  model::LoadResult r = model::load_model(bytes);
+  ASSERT_TRUE(r.model) << r.describe();
+  const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
+  std::string err;
+  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err);
+  ASSERT_TRUE(enc) << err;
+  std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
+  std::vector<std::uint8_t> wire;
+  const auto send = [&](std::uint32_t seq) {
+    const auto coded = codec::encode_latent(enc->encode(rgb), r.model->tables, stream);
+    if (coded.error != entropy::Error::kOk) return false;
+    const auto frame = codec::latent_frame_view(*r.model, enc->latent_shape(), 240, 320,
+                                                std::span(stream).first(coded.bytes), seq);
+    wire.clear();
+    (void)protocol::encode(protocol::EnvelopeView{seq, frame}, wire);
+    return true;
+  };
+  ASSERT_TRUE(send(1));  // warm-up: the wire buffer grows once
+
+  const std::size_t before = g_allocations.load();
+  bool ok = true;
+  for (std::uint32_t seq = 2; seq < 5; ++seq) ok = ok && send(seq);
+  EXPECT_EQ(g_allocations.load() - before, 0u);
+  ASSERT_TRUE(ok);
+  const auto owning = protocol::encode(protocol::Envelope{
+      4, codec::latent_frame(*r.model, enc->latent_shape(), 240, 320,
+                             std::span(stream).first(wire.size() - 24 - 32), 4)});
+  EXPECT_EQ(wire, owning);
 }
 
 // The same with 3 worker threads: the pool is made at create(); a frame wakes it and waits on

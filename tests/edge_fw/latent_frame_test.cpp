@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/payload.hpp"
 #include "golden_files.hpp"
 
@@ -58,4 +59,22 @@ TEST(LatentFrame, CarriesShapeSizeStepAndBytesAndIsValid) {
   EXPECT_EQ(f.data, stream);
   const auto check = ep::validate(ep::Message{f});
   EXPECT_TRUE(check) << check.detail;
+}
+
+// Given the golden bitstream, the FRAME view borrows it (no copy) and puts the same bytes on the
+// wire as the owning FRAME.
+TEST(LatentFrame, ViewBorrowsTheBitstreamAndEncodesLikeTheOwningFrame) {
+  std::vector<std::uint8_t> bytes;
+  const auto m = golden_model(bytes);
+  std::string err;
+  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa(), &err);
+  ASSERT_TRUE(enc.has_value()) << err;
+  const auto stream = efw::test::read_file(efw::test::golden_dir() + "qvga_240x320.rans");
+  const auto v = efw::codec::latent_frame_view(m, enc->latent_shape(), 240, 320, stream, 42);
+  EXPECT_EQ(v.data.data(), stream.data());
+  EXPECT_EQ(v.data.size(), stream.size());
+  const auto owned = efw::codec::latent_frame(m, enc->latent_shape(), 240, 320, stream, 42);
+  std::vector<std::uint8_t> wire;
+  (void)ep::encode(ep::EnvelopeView{7, v}, wire);
+  EXPECT_EQ(wire, ep::encode(ep::Envelope{7, owned}));
 }
