@@ -135,30 +135,30 @@ void Session<Stream>::on_read(const boost::system::error_code& ec, std::size_t n
 }
 
 template <class Stream>
-void Session<Stream>::handle(protocol::Envelope& envelope) {
+void Session<Stream>::handle(const protocol::EnvelopeView& envelope) {
   if (envelope.seq <= last_in_seq_) {
     return protocol_error(
         ErrorCode::kUnexpectedMessage,
         fmt::format("seq {} not above the previous {}", envelope.seq, last_in_seq_));
   }
   last_in_seq_ = envelope.seq;
-  auto& m = envelope.message;
-  if (auto* hello = std::get_if<protocol::Hello>(&m)) return on_hello(*hello);
+  const auto& m = envelope.message;
+  if (const auto* hello = std::get_if<protocol::HelloView>(&m)) return on_hello(*hello);
   if (phase_ != Phase::kActive) {
     if (std::holds_alternative<protocol::Bye>(m)) return close_now();
     return protocol_error(
         ErrorCode::kUnexpectedMessage,
         fmt::format("{} before HELLO", protocol::to_string(protocol::type_of(m))));
   }
-  if (auto* frame = std::get_if<protocol::Frame>(&m))
-    return on_frame(envelope.seq, std::move(*frame));
-  if (auto* ping = std::get_if<protocol::Ping>(&m)) {
+  if (const auto* frame = std::get_if<protocol::FrameView>(&m))
+    return on_frame(envelope.seq, *frame);
+  if (const auto* ping = std::get_if<protocol::Ping>(&m)) {
     const auto now = std::chrono::duration_cast<std::chrono::microseconds>(
         std::chrono::system_clock::now().time_since_epoch());
     return send(protocol::Pong{ping->sent_us, static_cast<std::uint64_t>(now.count())});
   }
   if (std::holds_alternative<protocol::Bye>(m)) return begin_drain(ErrorCode::kOk);
-  if (auto* error = std::get_if<protocol::Error>(&m)) {
+  if (const auto* error = std::get_if<protocol::ErrorView>(&m)) {
     spdlog::warn("{}: peer sent ERROR {}: {}", who(), protocol::to_string(error->code),
                  error->text);
     return close_now();
@@ -169,11 +169,11 @@ void Session<Stream>::handle(protocol::Envelope& envelope) {
 }
 
 template <class Stream>
-void Session<Stream>::on_hello(const protocol::Hello& hello) {
+void Session<Stream>::on_hello(const protocol::HelloView& hello) {
   if (phase_ != Phase::kAwaitHello) {
     return protocol_error(ErrorCode::kUnexpectedMessage, "second HELLO");
   }
-  hello_ = hello;  // the id is shown in logs from here on, also when refused
+  hello_ = protocol::to_owned(hello);  // the id is shown in logs from here on, also when refused
   const auto& cfg = ctx_->config;
   const std::uint16_t version = std::min(hello.version_max, protocol::kProtocolVersion);
   if (version < hello.version_min || version < 1) {
@@ -209,7 +209,7 @@ void Session<Stream>::on_hello(const protocol::Hello& hello) {
                                 hello.latent_channels, hello.downsample));
     }
   }
-  switch (ctx_->establish(id_, hello.device_id)) {
+  switch (ctx_->establish(id_, hello_.device_id)) {
     case Admission::kAdmitted:
       break;
     case Admission::kServerFull:
@@ -238,24 +238,24 @@ void Session<Stream>::refuse(ErrorCode code, std::string reason) {
 }
 
 template <class Stream>
-void Session<Stream>::on_frame(std::uint32_t seq, protocol::Frame&& frame) {
+void Session<Stream>::on_frame(std::uint32_t seq, const protocol::FrameView& frame) {
   const auto bit = protocol::scheme_bit(frame.scheme);
   if ((hello_.schemes & bit) == 0 || (ctx_->config.schemes & bit) == 0) {
     return protocol_error(
         ErrorCode::kUnsupportedScheme,
         fmt::format("scheme {} not agreed in HELLO", static_cast<unsigned>(frame.scheme)));
   }
-  if (frame.scheme == protocol::Scheme::kLatent && frame.channels != hello_.latent_channels) {
-    return protocol_error(ErrorCode::kBadField,
-                          fmt::format("latent has {} channels, the model {}", frame.channels,
-                                      hello_.latent_channels));
-  }
+  // The latent's shape (channels included) is checked once, by the processor's LatentDecoder,
+  // before it allocates; a wrong one comes back as a failed frame (bad_field) like any other.
   ctx_->metrics->frame_in(hello_.device_id);
   ++in_flight_;
-  FrameWork work{id_, hello_.device_id, seq, hello_.model_id, std::move(frame), Clock::now()};
-  const auto received = work.received;
+  // The one copy of the frame's bytes on the server: out of the read buffer into the job, which
+  // outlives it (the parser itself copies nothing).
+  FrameJob job{id_,         hello_.device_id, seq, hello_.model_id, protocol::to_owned(frame),
+               Clock::now()};
+  const auto received = job.received;
   ctx_->processor->submit(
-      std::move(work), [self = this->shared_from_this(), seq, received](FrameOutcome outcome) {
+      std::move(job), [self = this->shared_from_this(), seq, received](FrameOutcome outcome) {
         asio::post(self->stream_.get_executor(),
                    [self, seq, received, outcome = std::move(outcome)]() mutable {
                      self->on_outcome(seq, received, std::move(outcome));
