@@ -58,8 +58,10 @@ double ms_since(Clock::time_point t0) {
 
 efw::model::ModelFile load_edge_model(const std::string& path) {
   auto loaded = efw::model::load_model_file(path);
-  if (!loaded.model) throw std::runtime_error("model " + path + " refused: " + loaded.describe());
-  return std::move(*loaded.model);
+  if (!loaded) {
+    throw std::runtime_error("model " + path + " refused: " + loaded.error().describe());
+  }
+  return std::move(loaded).value();
 }
 
 // The camera frame as the robot would capture it: RGB at the demo's size (centre-cropped to the
@@ -108,10 +110,9 @@ struct Totals {
 
 int run(const Options& o) {
   const auto model = load_edge_model(o.egm);
-  std::string err;
   auto encoder = efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa(),
-                                             &err, efw::model::Encoder::Plan::kReuse, o.threads);
-  if (!encoder) throw std::runtime_error("cannot plan the encoder: " + err);
+                                             {.threads = o.threads});
+  if (!encoder) throw std::runtime_error("cannot plan the encoder: " + encoder.error().describe());
   const auto shape = encoder->latent_shape();
   const auto scenes = det::tools::load_cornell_folder(o.scenes);
   if (!o.out.empty()) fs::create_directories(o.out);
@@ -141,8 +142,9 @@ int run(const Options& o) {
   for (const auto& scene : scenes) {
     const cv::Mat rgb = load_rgb(scene.image_path, o.height, o.width);
     const auto t_capture = Clock::now();
-    const auto latent = encoder->encode({rgb.data, raw_bytes});
-    const auto coded = efw::codec::encode_latent(latent, model.tables, stream);
+    const auto latent = encoder->run({rgb.data, raw_bytes});
+    if (!latent) throw std::runtime_error("cannot encode: " + latent.error().describe());
+    const auto coded = efw::codec::encode_latent(*latent, model.tables, stream);
     if (coded.error != edgegrasp::entropy::Error::kOk) {
       throw std::runtime_error("entropy coding failed: " +
                                std::string(edgegrasp::entropy::to_string(coded.error)));

@@ -1,7 +1,15 @@
 # edge_fw: the fixed-point int8 encoder firmware.
+#   edgegrasp::edge_fw_result   result.hpp: the edge's one error convention (header only)
 #   edgegrasp::edge_fw_kernels  reference kernels + this target's optimized family
 #   edgegrasp::edge_fw          model loader, graph runner, latent codec
+#   edgegrasp::edge_fw_io       image files (PPM) for the encode tool and the tests
 # No OpenCV, no framework: the standard library (and edgegrasp::entropy) only.
+
+add_library(edgegrasp_edge_fw_result INTERFACE)
+add_library(edgegrasp::edge_fw_result ALIAS edgegrasp_edge_fw_result)
+target_include_directories(edgegrasp_edge_fw_result INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_compile_features(edgegrasp_edge_fw_result INTERFACE cxx_std_20)
 
 add_library(edgegrasp_edge_fw_kernels
   kernels/params_validation.cpp
@@ -43,9 +51,8 @@ endif()
 add_library(edgegrasp_edge_fw
   model/model_loader.cpp
   model/preprocess.cpp
-  model/encoder.cpp
+  model/graph_runner.cpp
   model/worker_pool.cpp
-  model/image_file.cpp
   codec/latent_coder.cpp
   codec/latent_frame.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
@@ -53,7 +60,8 @@ target_include_directories(edgegrasp_edge_fw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 find_package(Threads REQUIRED)  # the encoder's worker pool
 target_link_libraries(edgegrasp_edge_fw
-  PUBLIC edgegrasp::edge_fw_kernels edgegrasp::entropy edgegrasp::protocol
+  PUBLIC edgegrasp::edge_fw_result edgegrasp::edge_fw_kernels edgegrasp::entropy
+         edgegrasp::protocol
   PRIVATE edgegrasp::warnings Threads::Threads)
 find_package(OpenSSL QUIET COMPONENTS Crypto)
 if(OpenSSL_FOUND)
@@ -64,8 +72,10 @@ else()
   message(STATUS "edge_fw: no OpenSSL for this target; the loader checks CRC32C but not model_id")
 endif()
 
+add_subdirectory(io)
 add_executable(edgegrasp-encode tools/encode_main.cpp)
-target_link_libraries(edgegrasp-encode PRIVATE edgegrasp::edge_fw edgegrasp::warnings)
+target_link_libraries(edgegrasp-encode
+  PRIVATE edgegrasp::edge_fw edgegrasp::edge_fw_io edgegrasp::warnings)
 
 # The robot: offloading-scheme selection, the camera/table calibration and the application.
 add_subdirectory(offload)

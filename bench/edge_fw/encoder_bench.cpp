@@ -2,14 +2,16 @@
 //
 // The same encoder network (default: models/golden/random_model.egm, the real architecture) run
 // three ways on one thread, at 320×240 and 210×150:
-//   Edgegrasp   our int8 firmware (edge_fw::model::Encoder, best Isa of this CPU)
+//   Edgegrasp   our int8 firmware (edge_fw::model::GraphRunner, best Isa of this CPU)
 //   Xnnpack     XNNPACK QC8 convolutions (per-channel, like ours) + QS8 adds over the same
 //               weights and quantization. XNNPACK has no int8 LeakyReLU: its convs only clamp,
 //               so it does slightly *less* work than we do (our LeakyReLU is fused in the requant).
 //   OpenCvFloat OpenCV DNN (DNN_BACKEND_OPENCV, CPU) running the same layers in float32,
 //               built with cv::dnn layers (no encoder ONNX is exported).
 // All three also run on all threads ("/threads:all", N = std::thread::hardware_concurrency()):
-// ours with an N-worker Encoder, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
+// ours with an N-worker GraphRunner, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
+// Ours also runs on 2 threads ("/threads:2") for the scaling table: 1, 2 and N workers, wall time
+// for all three (a speed-up is a wall-time ratio), and how many ops each split shares.
 // After the runs it prints the ratios, MAC/s against this CPU's peak, and a per-layer table
 // (ours vs XNNPACK at 320×240).
 #include <benchmark/benchmark.h>
@@ -33,7 +35,7 @@
 
 #include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "vnni_peak.hpp"
 
@@ -63,7 +65,7 @@ double real_factor(std::int32_t m, std::int32_t s) {
 // ---------------------------------------------------------------- XNNPACK on the same graph
 class XnnpackEncoder {
  public:
-  XnnpackEncoder(const model::ModelFile& m, const model::Encoder& plan, pthreadpool_t pool)
+  XnnpackEncoder(const model::ModelFile& m, const model::GraphRunner& plan, pthreadpool_t pool)
       : pool_(pool) {
     const auto& t = m.tensors;
     buffers_.resize(t.size());
@@ -217,27 +219,29 @@ std::uint32_t all_threads() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-void BM_Edgegrasp(benchmark::State& state, int size, int all) {
+std::map<std::pair<int, std::uint32_t>, std::uint32_t> g_split_ops;  // (size, threads) → ops split
+
+void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads) {
   const Size s = kSizes[size];
-  std::string err;
-  auto enc = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err,
-                                    model::Encoder::Plan::kReuse, all ? all_threads() : 1);
+  auto enc =
+      model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(), {.threads = threads});
   if (!enc) {
-    state.SkipWithError(err.c_str());
+    state.SkipWithError(enc.error().describe().c_str());
     return;
   }
   const auto rgb = test_image(s);
-  for (auto _ : state) benchmark::DoNotOptimize(enc->encode(rgb).data());
+  for (auto _ : state) benchmark::DoNotOptimize(enc->run(rgb)->data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
+  g_split_ops[{size, threads}] = enc->split_ops();
   state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
-                 std::to_string(enc->threads()) + " threads");
+                 std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
+                 "/" + std::to_string(g_model->ops.size()) + " ops split");
 }
 
 void BM_Xnnpack(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  std::string err;
-  auto plan = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
+  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
   pthreadpool_t pool = all ? pthreadpool_create(all_threads()) : nullptr;
   {
     XnnpackEncoder x(*g_model, *plan, pool);
@@ -250,8 +254,7 @@ void BM_Xnnpack(benchmark::State& state, int size, int all) {
 
 void BM_OpenCvFloat(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  std::string err;
-  auto plan = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
+  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
   cv::setNumThreads(all ? static_cast<int>(all_threads()) : 1);
   cv::dnn::Net net = build_float_net(*g_model);
   const model::TensorShape in = plan->tensor_shape(0);
@@ -310,8 +313,7 @@ double best_of(int n, const std::function<void()>& f) {
 // Per layer at 320×240, one thread: each op alone, best of 15 runs.
 void per_layer_table() {
   const Size s = kSizes[0];
-  std::string err;
-  auto plan = model::Encoder::create(*g_model, s.h, s.w, kernels::best_isa(), &err);
+  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
   XnnpackEncoder x(*g_model, *plan, nullptr);
   x.run();
   std::printf("\nper layer at %dx%d, 1 thread (best of 15), ours (%s) vs XNNPACK QC8/QS8:\n", s.w,
@@ -367,12 +369,13 @@ int main(int argc, char** argv) {
     const std::string a = argv[i];
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
   }
-  model::LoadResult r = model::load_model_file(g_model_path);
-  if (!r.model) {
-    std::fprintf(stderr, "model %s refused: %s\n", g_model_path.c_str(), r.describe().c_str());
+  Result<model::ModelFile> r = model::load_model_file(g_model_path);
+  if (!r) {
+    std::fprintf(stderr, "model %s refused: %s\n", g_model_path.c_str(),
+                 r.error().describe().c_str());
     return 1;
   }
-  g_model = std::make_unique<model::ModelFile>(std::move(*r.model));
+  g_model = std::make_unique<model::ModelFile>(std::move(r).value());
   if (xnn_initialize(nullptr) != xnn_status_success) return 1;
   cv::setNumThreads(1);
 
@@ -380,10 +383,17 @@ int main(int argc, char** argv) {
     const std::string tag = std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
     for (int all = 0; all < 2; ++all) {
       const std::string th = all ? "/threads:all" : "/threads:1";
+      const std::uint32_t threads = all ? all_threads() : 1;
       auto* e = benchmark::RegisterBenchmark(
           ("Edgegrasp/" + tag + th).c_str(),
-          [size, all](benchmark::State& st) { BM_Edgegrasp(st, size, all); });
+          [size, threads](benchmark::State& st) { BM_Edgegrasp(st, size, threads); });
       e->Unit(benchmark::kMillisecond);
+      if (all) {  // the scaling table's middle column
+        auto* two = benchmark::RegisterBenchmark(
+            ("Edgegrasp/" + tag + "/threads:2").c_str(),
+            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2); });
+        two->Unit(benchmark::kMillisecond)->UseRealTime();
+      }
       auto* x = benchmark::RegisterBenchmark(
           ("Xnnpack/" + tag + th).c_str(),
           [size, all](benchmark::State& st) { BM_Xnnpack(st, size, all); });
@@ -431,6 +441,26 @@ int main(int argc, char** argv) {
           "%.2fx\n",
           tag.c_str(), all_threads(), ours_n, xnn_n, cvf_n, cvf_n / ours_n, xnn_n / ours_n,
           ours_1_wall / ours_n);
+    }
+  }
+  std::printf("\nscaling of ours (wall time, ms; speed-up over 1 thread; ops split of %zu):\n",
+              g_model->ops.size());
+  for (int size = 0; size < 2; ++size) {
+    const std::string base =
+        "Edgegrasp/" + std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
+    const auto wall = [&](const std::string& n) {
+      const auto it = rep.wall.find(n);
+      return it == rep.wall.end() ? 0.0 : it->second;
+    };
+    const std::string one = base + "/threads:1", two = base + "/threads:2/real_time",
+                      all = base + "/threads:all/real_time";
+    const double t1 = wall(one), t2 = wall(two), tn = wall(all);
+    if (t1 > 0 && t2 > 0 && tn > 0) {
+      std::printf(
+          "%s: 1 thread %.3f | 2 threads %.3f = %.2fx (%u split) | %u threads %.3f = "
+          "%.2fx (%u split)\n",
+          base.c_str() + 10, t1, t2, t1 / t2, g_split_ops[{size, 2}], all_threads(), tn, t1 / tn,
+          g_split_ops[{size, all_threads()}]);
     }
   }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");

@@ -50,19 +50,19 @@ int threads() {
 // The frame a robot sends for demo/scenes/pcd0003r.png (a 5-object clutter scene).
 ep::Frame sample_scene_frame() {
   auto loaded = efw::model::load_model_file(kEgm);
-  if (!loaded.model) throw std::runtime_error("model refused: " + loaded.describe());
+  if (!loaded) throw std::runtime_error("model refused: " + loaded.error().describe());
   const cv::Mat bgr = cv::imread((kSrc / "demo/scenes/pcd0003r.png").string(), cv::IMREAD_COLOR);
   if (bgr.rows != kH || bgr.cols != kW) throw std::runtime_error("sample scene is not 320x240");
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  std::string err;
-  auto enc = efw::model::Encoder::create(*loaded.model, kH, kW, efw::kernels::best_isa(), &err);
-  if (!enc) throw std::runtime_error("encoder: " + err);
-  const auto latent = enc->encode({rgb.data, static_cast<std::size_t>(kH * kW * 3)});
-  std::vector<std::uint8_t> stream(efw::codec::max_bitstream_bytes(latent.size()));
-  const auto r = efw::codec::encode_latent(latent, loaded.model->tables, stream);
+  auto enc = efw::model::Encoder::create(*loaded, kH, kW, efw::kernels::best_isa());
+  if (!enc) throw std::runtime_error("encoder: " + enc.error().describe());
+  const auto latent = enc->run({rgb.data, static_cast<std::size_t>(kH * kW * 3)});
+  if (!latent) throw std::runtime_error("encoder: " + latent.error().describe());
+  std::vector<std::uint8_t> stream(efw::codec::max_bitstream_bytes(latent->size()));
+  const auto r = efw::codec::encode_latent(*latent, loaded->tables, stream);
   if (r.error != edgegrasp::entropy::Error::kOk) throw std::runtime_error("entropy coding failed");
-  return efw::codec::latent_frame(*loaded.model, enc->latent_shape(), kH, kW,
+  return efw::codec::latent_frame(*loaded, enc->latent_shape(), kH, kW,
                                   std::span(stream).first(r.bytes));
 }
 

@@ -222,16 +222,15 @@ int main(int argc, char** argv) {
   // The robot's side of the model: the edge firmware's loader, and its encoder's plan for the
   // latent shape of this image size.
   const auto loaded = efw::model::load_model_file(o.egm);
-  if (!loaded.model) {
-    fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.describe());
+  if (!loaded) {
+    fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.error().describe());
     return 2;
   }
-  const auto& model = *loaded.model;
-  std::string err;
-  const auto plan =
-      efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa(), &err);
+  const auto& model = *loaded;
+  const auto plan = efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa());
   if (!plan) {
-    fmt::print(stderr, "cannot plan the encoder for {}x{}: {}\n", o.height, o.width, err);
+    fmt::print(stderr, "cannot plan the encoder for {}x{}: {}\n", o.height, o.width,
+               plan.error().describe());
     return 2;
   }
   std::ifstream lf(o.latent, std::ios::binary);

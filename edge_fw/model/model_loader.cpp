@@ -19,17 +19,12 @@ namespace {
 
 using kernels::Activation;
 
-// Raised inside the parser only; load_model() turns it into a LoadResult.
-struct Refusal {
-  LoadError error;
-  std::string where;
-  std::string message;
-};
-
-[[noreturn]] void refuse(LoadError e, std::string where, std::string message) {
-  throw Refusal{e, std::move(where), std::move(message)};
+// Inside the parser only, the first refusal unwinds to load_model() as a thrown Error (every
+// check is one line that way); load_model() returns it.
+[[noreturn]] void refuse(ErrorCode e, std::string where, std::string message) {
+  throw Error{e, std::move(where), std::move(message)};
 }
-void check(bool ok, LoadError e, const std::string& where, const std::string& message) {
+void check(bool ok, ErrorCode e, const std::string& where, const std::string& message) {
   if (!ok) refuse(e, where, message);
 }
 
@@ -44,7 +39,7 @@ class Reader {
   std::size_t pos() const { return pos_; }
 
   std::span<const std::uint8_t> take(std::size_t n, const char* what) {
-    check(n <= left(), LoadError::kTruncated, where_, std::string("truncated reading ") + what);
+    check(n <= left(), ErrorCode::kTruncated, where_, std::string("truncated reading ") + what);
     const auto s = data_.subspan(pos_, n);
     pos_ += n;
     return s;
@@ -65,13 +60,13 @@ class Reader {
   void padding(const char* what) {
     const std::size_t n = (4 - pos_ % 4) % 4;
     for (const std::uint8_t b : take(n, what)) {
-      check(b == 0, LoadError::kNonZeroPadding, where_,
+      check(b == 0, ErrorCode::kNonZeroPadding, where_,
             std::string("non-zero padding after ") + what);
     }
   }
   void reserved_zero(std::size_t n, const char* what) {
     for (const std::uint8_t b : take(n, what)) {
-      check(b == 0, LoadError::kNonZeroPadding, where_, std::string(what) + " not 0");
+      check(b == 0, ErrorCode::kNonZeroPadding, where_, std::string(what) + " not 0");
     }
   }
 
@@ -88,7 +83,7 @@ std::string num(std::int64_t v) {
 
 void check_range(std::int64_t v, std::int64_t lo, std::int64_t hi, const std::string& where,
                  const std::string& field) {
-  check(lo <= v && v <= hi, LoadError::kFieldOutOfRange, where,
+  check(lo <= v && v <= hi, ErrorCode::kFieldOutOfRange, where,
         field + " " + num(v) + " outside [" + num(lo) + ", " + num(hi) + "]");
 }
 
@@ -100,18 +95,18 @@ void check_quant(std::int32_t m, std::int32_t s, const std::string& where, const
 Activation check_activation(std::uint8_t act, std::int32_t act_min, std::int32_t act_max,
                             float alpha, std::int32_t out_zp, const std::string& where) {
   check_range(act, 0, 2, where, "activation");
-  check(-128 <= act_min && act_min <= act_max && act_max <= 127, LoadError::kFieldOutOfRange, where,
+  check(-128 <= act_min && act_min <= act_max && act_max <= 127, ErrorCode::kFieldOutOfRange, where,
         "act_min/act_max " + num(act_min) + "/" + num(act_max) + " invalid");
   const auto a = static_cast<Activation>(act);
   if (a == Activation::kRelu) {
-    check(act_min == out_zp, LoadError::kFieldOutOfRange, where,
+    check(act_min == out_zp, ErrorCode::kFieldOutOfRange, where,
           "RELU act_min " + num(act_min) + " != output zero point " + num(out_zp));
   }
   if (a == Activation::kLeakyRelu) {
-    check(std::isfinite(alpha) && alpha > 0.0f && alpha < 1.0f, LoadError::kFieldOutOfRange, where,
+    check(std::isfinite(alpha) && alpha > 0.0f && alpha < 1.0f, ErrorCode::kFieldOutOfRange, where,
           "leaky_alpha not in (0, 1)");
   } else {
-    check(alpha == 0.0f, LoadError::kFieldOutOfRange, where,
+    check(alpha == 0.0f, ErrorCode::kFieldOutOfRange, where,
           "leaky_alpha must be 0 unless LEAKY_RELU");
   }
   return a;
@@ -122,14 +117,14 @@ struct Graph {
   std::uint32_t count = 0;
   const TensorInfo& use(std::uint32_t t, const std::vector<TensorInfo>& tensors,
                         const std::string& where, const char* field) {
-    check(t < count && written[t], LoadError::kBadGraph, where,
+    check(t < count && written[t], ErrorCode::kBadGraph, where,
           std::string(field) + " " + num(t) + " not yet written");
     read[t] = true;
     return tensors[t];
   }
   const TensorInfo& produce(std::uint32_t t, const std::vector<TensorInfo>& tensors,
                             const std::string& where) {
-    check(t > 0 && t < count && !written[t], LoadError::kBadGraph, where,
+    check(t > 0 && t < count && !written[t], ErrorCode::kBadGraph, where,
           "out_tensor " + num(t) + " invalid or written twice");
     written[t] = true;
     return tensors[t];
@@ -176,12 +171,12 @@ ConvOp read_conv(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>
   check_range(p.pad_bottom, 0, p.k_h - 1, w, "pad_bottom");
   check_range(p.pad_left, 0, p.k_w - 1, w, "pad_left");
   check_range(p.pad_right, 0, p.k_w - 1, w, "pad_right");
-  check(static_cast<std::uint32_t>(p.in_ch) == tin.channels, LoadError::kFieldOutOfRange, w,
+  check(static_cast<std::uint32_t>(p.in_ch) == tin.channels, ErrorCode::kFieldOutOfRange, w,
         "in_ch " + num(p.in_ch) + " != channels of in_tensor (" + num(tin.channels) + ")");
-  check(static_cast<std::uint32_t>(p.out_ch) == tout.channels, LoadError::kFieldOutOfRange, w,
+  check(static_cast<std::uint32_t>(p.out_ch) == tout.channels, ErrorCode::kFieldOutOfRange, w,
         "out_ch " + num(p.out_ch) + " != channels of out_tensor (" + num(tout.channels) + ")");
   const std::int64_t taps = std::int64_t{p.k_h} * p.k_w * p.in_ch;
-  check(taps <= 65536, LoadError::kFieldOutOfRange, w,
+  check(taps <= 65536, ErrorCode::kFieldOutOfRange, w,
         "filter has " + num(taps) + " taps, more than 65536 (k_h·k_w·in_ch)");
   p.in_zp = tin.zero_point;
   p.out_zp = tout.zero_point;
@@ -191,14 +186,14 @@ ConvOp read_conv(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>
   const auto n_weights = oc * static_cast<std::size_t>(taps);
   const std::size_t arrays = p.activation == Activation::kLeakyRelu ? 5 : 3;
   const std::size_t expected = 40 + (n_weights + 3) / 4 * 4 + 4 * oc * arrays;
-  check(payload == expected, LoadError::kBadSection, w,
+  check(payload == expected, ErrorCode::kBadSection, w,
         "payload_size " + num(payload) + " != " + num(static_cast<std::int64_t>(expected)));
   const auto wbytes = r.take(n_weights, "weights");
   op.weights.resize(n_weights);
   for (std::size_t i = 0; i < n_weights; ++i) {
     op.weights[i] = static_cast<std::int8_t>(wbytes[i]);
     if (op.weights[i] == -128) {  // no message built per weight: 10^5 of them load in ~1 ms
-      refuse(LoadError::kFieldOutOfRange, w,
+      refuse(ErrorCode::kFieldOutOfRange, w,
              "weights[" + num(static_cast<std::int64_t>(i)) + "] is -128 (must be in [-127, 127])");
     }
   }
@@ -225,7 +220,7 @@ ConvOp read_conv(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>
 
 AddOp read_add(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>& tensors, Graph& g) {
   const std::string& w = r.where();
-  check(payload == 60, LoadError::kBadSection, w, "payload_size " + num(payload) + " != 60");
+  check(payload == 60, ErrorCode::kBadSection, w, "payload_size " + num(payload) + " != 60");
   AddOp op;
   op.in1_tensor = r.u32("in1_tensor");
   op.in2_tensor = r.u32("in2_tensor");
@@ -233,7 +228,7 @@ AddOp read_add(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>& 
   const TensorInfo& t1 = g.use(op.in1_tensor, tensors, w, "in1_tensor");
   const TensorInfo& t2 = g.use(op.in2_tensor, tensors, w, "in2_tensor");
   const TensorInfo& tout = g.produce(op.out_tensor, tensors, w);
-  check(t1.channels == t2.channels && t2.channels == tout.channels, LoadError::kFieldOutOfRange, w,
+  check(t1.channels == t2.channels && t2.channels == tout.channels, ErrorCode::kFieldOutOfRange, w,
         "channel counts differ (" + num(t1.channels) + ", " + num(t2.channels) + ", " +
             num(tout.channels) + ")");
   const std::uint8_t act = r.u8("activation");
@@ -262,7 +257,7 @@ AddOp read_add(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>& 
     p.out.neg_multiplier = neg_m;
     p.out.neg_shift = neg_s;
   } else {
-    check(neg_m == 0 && neg_s == 0, LoadError::kFieldOutOfRange, w,
+    check(neg_m == 0 && neg_s == 0, ErrorCode::kFieldOutOfRange, w,
           "neg_m_out/neg_s_out must be 0 unless LEAKY_RELU");
     p.out.neg_multiplier = p.out.multiplier;
     p.out.neg_shift = p.out.shift;
@@ -270,35 +265,44 @@ AddOp read_add(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>& 
   return op;
 }
 
-ModelFile parse(std::span<const std::uint8_t> data) {
-  check(data.size() >= kHeaderSize, LoadError::kTruncated, "header",
+// The header's counts that shape the rest of the file.
+struct Counts {
+  std::uint32_t total = 0;  // total_size, checked equal to the file length
+  std::uint32_t ops = 0, tensors = 0, latent_channels = 0;
+};
+
+// Bytes [0, 48): magic, version, sizes, CRC32C and model id (checked over the whole file), then
+// the model's own fields into `m`.
+Counts read_header(std::span<const std::uint8_t> data, ModelFile& m) {
+  check(data.size() >= kHeaderSize, ErrorCode::kTruncated, "header",
         "file of " + num(static_cast<std::int64_t>(data.size())) + " bytes is shorter than 48");
   Reader h(data, 0, kHeaderSize, "header");
   static constexpr std::uint8_t kMagic[8] = {'E', 'G', 'M', 'O', 'D', 'E', 'L', 0};
-  check(std::memcmp(h.take(8, "magic").data(), kMagic, 8) == 0, LoadError::kBadMagic, "header",
+  check(std::memcmp(h.take(8, "magic").data(), kMagic, 8) == 0, ErrorCode::kBadMagic, "header",
         "magic is not \"EGMODEL\\0\"");
   const std::uint32_t version = h.u32("format_version");
-  check(version == kFormatVersion, LoadError::kBadVersion, "header",
+  check(version == kFormatVersion, ErrorCode::kBadVersion, "header",
         "format_version " + num(version) + " unsupported (this loader reads 1)");
   const std::uint32_t header_size = h.u32("header_size");
-  check(header_size == kHeaderSize, LoadError::kBadHeaderSize, "header",
+  check(header_size == kHeaderSize, ErrorCode::kBadHeaderSize, "header",
         "header_size " + num(header_size) + " != 48");
-  const std::uint32_t total = h.u32("total_size");
-  check(total == data.size(), LoadError::kSizeMismatch, "header",
-        "total_size " + num(total) + " != file length " +
+  Counts n;
+  n.total = h.u32("total_size");
+  check(n.total == data.size(), ErrorCode::kSizeMismatch, "header",
+        "total_size " + num(n.total) + " != file length " +
             num(static_cast<std::int64_t>(data.size())));
-  check(total % 4 == 0 && total > kHeaderSize && total <= kMaxTotalSize, LoadError::kSizeMismatch,
-        "header", "total_size " + num(total) + " not a multiple of 4 in (48, 16777216]");
+  check(n.total % 4 == 0 && n.total > kHeaderSize && n.total <= kMaxTotalSize,
+        ErrorCode::kSizeMismatch, "header",
+        "total_size " + num(n.total) + " not a multiple of 4 in (48, 16777216]");
   const std::uint32_t crc = h.u32("crc32c");
-  check(protocol::crc32c(data.subspan(24)) == crc, LoadError::kCrcMismatch, "header",
+  check(protocol::crc32c(data.subspan(24)) == crc, ErrorCode::kCrcMismatch, "header",
         "crc32c mismatch (corrupted file)");
-  ModelFile m;
   const auto id = h.take(8, "model_id");
   std::memcpy(m.model_id.data(), id.data(), 8);
 #if EDGEGRASP_EDGE_FW_HAVE_OPENSSL
   std::uint8_t digest[SHA256_DIGEST_LENGTH];
   SHA256(data.data() + 32, data.size() - 32, digest);
-  check(std::memcmp(digest, m.model_id.data(), 8) == 0, LoadError::kModelIdMismatch, "header",
+  check(std::memcmp(digest, m.model_id.data(), 8) == 0, ErrorCode::kModelIdMismatch, "header",
         "model_id is not the SHA-256 prefix of bytes [32, total_size)");
 #endif
   m.nominal_h = h.u16("nominal_h");
@@ -306,9 +310,9 @@ ModelFile parse(std::span<const std::uint8_t> data) {
   m.in_channels = h.u16("in_channels");
   m.downsample = h.u16("downsample");
   const std::uint8_t pad_rule = h.u8("pad_rule");
-  const std::uint8_t op_count = h.u8("op_count");
-  const std::uint16_t tensor_count = h.u16("tensor_count");
-  const std::uint16_t latent_channels = h.u16("latent_channels");
+  n.ops = h.u8("op_count");
+  n.tensors = h.u16("tensor_count");
+  n.latent_channels = h.u16("latent_channels");
   const std::uint16_t reserved = h.u16("reserved");
   check_range(m.nominal_h, 1, 4096, "header", "nominal_h");
   check_range(m.nominal_w, 1, 4096, "header", "nominal_w");
@@ -316,34 +320,56 @@ ModelFile parse(std::span<const std::uint8_t> data) {
   check_range(m.downsample, 1, 64, "header", "downsample");
   check_range(pad_rule, 0, 1, "header", "pad_rule");
   m.pad_rule = static_cast<PadRule>(pad_rule);
-  check_range(op_count, 1, kMaxOps, "header", "op_count");
-  check_range(tensor_count, 2, kMaxTensors, "header", "tensor_count");
-  check_range(latent_channels, 1, kMaxChannels, "header", "latent_channels");
-  check(reserved == 0, LoadError::kNonZeroPadding, "header", "reserved field not 0");
+  check_range(n.ops, 1, kMaxOps, "header", "op_count");
+  check_range(n.tensors, 2, kMaxTensors, "header", "tensor_count");
+  check_range(n.latent_channels, 1, kMaxChannels, "header", "latent_channels");
+  check(reserved == 0, ErrorCode::kNonZeroPadding, "header", "reserved field not 0");
+  return n;
+}
 
-  std::size_t pos = kHeaderSize;
-  // Opens section `index`, whose tag must be one of `tags`; returns its reader and tag.
-  const auto section = [&](std::initializer_list<const char*> tags, std::size_t index,
-                           std::string& tag_out) {
-    const std::string where = "section " + num(static_cast<std::int64_t>(index));
-    check(total - pos >= 8, LoadError::kTruncated, where, "missing");
-    Reader s(data, pos, pos + 8, where);
-    const auto tag = s.take(4, "tag");
-    const std::uint32_t size = s.u32("payload_size");
-    tag_out.assign(tag.begin(), tag.end());
-    bool known = false;
-    for (const char* t : tags) known = known || tag_out == t;
-    check(known, LoadError::kBadSection, where, "unexpected tag '" + tag_out + "'");
-    check(size % 4 == 0 && size <= total - pos - 8, LoadError::kBadSection, where,
-          "payload_size " + num(size) + " invalid");
-    const std::size_t start = pos + 8;
-    pos = start + size;
-    return std::pair{Reader(data, start, start + size, where + " (" + tag_out + ")"), size};
+// The sections in file order, each starting where the previous one ends.
+class Sections {
+ public:
+  struct Section {
+    Reader payload;  // named "section i (TAG)"
+    std::uint32_t size;
+    std::string tag;
   };
 
-  std::string tag;
-  auto [tr, tsize] = section({"TNSR"}, 0, tag);
-  check(tsize == 16u * tensor_count, LoadError::kBadSection, tr.where(),
+  Sections(std::span<const std::uint8_t> data, std::uint32_t total) : data_(data), total_(total) {}
+
+  // Opens section `index`, whose tag must be one of `tags`.
+  Section next(std::initializer_list<const char*> tags, std::size_t index) {
+    const std::string where = "section " + num(static_cast<std::int64_t>(index));
+    check(total_ - pos_ >= 8, ErrorCode::kTruncated, where, "missing");
+    Reader s(data_, pos_, pos_ + 8, where);
+    const auto tag_bytes = s.take(4, "tag");
+    const std::uint32_t size = s.u32("payload_size");
+    std::string tag(tag_bytes.begin(), tag_bytes.end());
+    bool known = false;
+    for (const char* t : tags) known = known || tag == t;
+    check(known, ErrorCode::kBadSection, where, "unexpected tag '" + tag + "'");
+    check(size % 4 == 0 && size <= total_ - pos_ - 8, ErrorCode::kBadSection, where,
+          "payload_size " + num(size) + " invalid");
+    const std::size_t start = pos_ + 8;
+    pos_ = start + size;
+    return {Reader(data_, start, start + size, where + " (" + tag + ")"), size, std::move(tag)};
+  }
+
+  // Where the next section would start (the file's end once the last one is read).
+  std::size_t pos() const { return pos_; }
+  std::span<const std::uint8_t> data() const { return data_; }
+
+ private:
+  std::span<const std::uint8_t> data_;
+  std::uint32_t total_;
+  std::size_t pos_ = kHeaderSize;
+};
+
+// Section 0, TNSR: one 16-byte record per tensor; tensor 0 is the RGB input.
+void read_tensor_table(Sections& sections, std::uint32_t tensor_count, ModelFile& m) {
+  auto [tr, tsize, tag] = sections.next({"TNSR"}, 0);
+  check(tsize == 16u * tensor_count, ErrorCode::kBadSection, tr.where(),
         "payload_size " + num(tsize) + " != 16 * tensor_count");
   m.tensors.resize(tensor_count);
   for (std::uint32_t t = 0; t < tensor_count; ++t) {
@@ -355,48 +381,60 @@ ModelFile parse(std::span<const std::uint8_t> data) {
     const std::uint32_t res = tr.u32("reserved");
     check_range(ti.channels, 1, kMaxChannels, w, "channels");
     check_range(ti.zero_point, -128, 127, w, "zero_point");
-    check(std::isfinite(ti.scale) && ti.scale > 0.0f, LoadError::kFieldOutOfRange, w,
+    check(std::isfinite(ti.scale) && ti.scale > 0.0f, ErrorCode::kFieldOutOfRange, w,
           "scale is not finite and > 0");
-    check(res == 0, LoadError::kNonZeroPadding, w, "reserved not 0");
+    check(res == 0, ErrorCode::kNonZeroPadding, w, "reserved not 0");
   }
   check(m.tensors[0].channels == m.in_channels && m.tensors[0].zero_point == -128 &&
             m.tensors[0].scale == static_cast<float>(1.0 / 255.0),
-        LoadError::kFieldOutOfRange, "tensor 0",
+        ErrorCode::kFieldOutOfRange, "tensor 0",
         "input tensor must be 3 channels, zero point -128, scale 1/255");
+}
 
+// Sections 1..op_count, CONV or ADD, in execution order; returns which tensors were written/read.
+Graph read_ops(Sections& sections, std::uint32_t op_count, ModelFile& m) {
   Graph g;
-  g.count = tensor_count;
-  g.written.assign(tensor_count, false);
-  g.read.assign(tensor_count, false);
+  g.count = static_cast<std::uint32_t>(m.tensors.size());
+  g.written.assign(g.count, false);
+  g.read.assign(g.count, false);
   g.written[0] = true;
   for (std::uint32_t i = 0; i < op_count; ++i) {
-    auto [r, size] = section({"CONV", "ADD "}, 1 + i, tag);
-    Reader named(data, r.pos(), r.pos() + size,
+    auto [r, size, tag] = sections.next({"CONV", "ADD "}, 1 + i);
+    Reader named(sections.data(), r.pos(), r.pos() + size,
                  "op " + num(i) + (tag == "CONV" ? " (CONV)" : " (ADD)"));
     if (tag == "CONV") {
       m.ops.emplace_back(read_conv(named, size, m.tensors, g));
     } else {
       m.ops.emplace_back(read_add(named, size, m.tensors, g));
     }
-    check(named.left() == 0, LoadError::kBadSection, named.where(),
+    check(named.left() == 0, ErrorCode::kBadSection, named.where(),
           num(static_cast<std::int64_t>(named.left())) + " bytes left in the section");
   }
+  return g;
+}
+
+// The graph as a whole: the last op makes the latent; every tensor is written and read.
+void check_graph(const ModelFile& m, const Graph& g, std::uint32_t latent_channels) {
   const auto* last = std::get_if<ConvOp>(&m.ops.back());
   check(last != nullptr && last->params.activation == Activation::kNone &&
             last->params.act_min == -128 && last->params.act_max == 127,
-        LoadError::kBadGraph, "last op", "must be a CONV, activation NONE, clamp [-128, 127]");
-  check(m.tensors[last->out_tensor].zero_point == 0, LoadError::kBadGraph, "last op",
+        ErrorCode::kBadGraph, "last op", "must be a CONV, activation NONE, clamp [-128, 127]");
+  check(m.tensors[last->out_tensor].zero_point == 0, ErrorCode::kBadGraph, "last op",
         "latent zero point must be 0");
-  check(m.tensors[last->out_tensor].channels == latent_channels, LoadError::kFieldOutOfRange,
+  check(m.tensors[last->out_tensor].channels == latent_channels, ErrorCode::kFieldOutOfRange,
         "header", "latent_channels " + num(latent_channels) + " != last op's out channels");
-  for (std::uint32_t t = 0; t < tensor_count; ++t) {
-    check(g.written[t], LoadError::kBadGraph, "tensor table",
+  for (std::uint32_t t = 0; t < g.count; ++t) {
+    check(g.written[t], ErrorCode::kBadGraph, "tensor table",
           "tensor " + num(t) + " never written");
-    check(g.read[t] || t == last->out_tensor, LoadError::kBadGraph, "tensor table",
+    check(g.read[t] || t == last->out_tensor, ErrorCode::kBadGraph, "tensor table",
           "tensor " + num(t) + " written but never read");
   }
+}
 
-  auto [er, esize] = section({"ENTR"}, 1u + op_count, tag);
+// The last section, ENTR: one frequency table per latent channel; nothing may follow it.
+void read_entropy_tables(Sections& sections, std::uint32_t op_count, std::uint32_t latent_channels,
+                         std::uint32_t total, ModelFile& m) {
+  auto [er, esize, tag] = sections.next({"ENTR"}, 1u + op_count);
   (void)esize;
   std::vector<std::vector<std::uint16_t>> freqs(latent_channels);
   std::vector<entropy::ChannelTableView> views(latent_channels);
@@ -410,71 +448,44 @@ ModelFile parse(std::span<const std::uint8_t> data) {
     std::uint32_t sum = 0;
     for (std::uint32_t i = 0; i <= n_c; ++i) {
       freqs[c][i] = er.u16("freq");
-      if (freqs[c][i] == 0) refuse(LoadError::kFieldOutOfRange, w, "freq[" + num(i) + "] is 0");
+      if (freqs[c][i] == 0) refuse(ErrorCode::kFieldOutOfRange, w, "freq[" + num(i) + "] is 0");
       sum += freqs[c][i];  // ≤ 257 · 65 535
     }
-    check(sum == entropy::kTotalFrequency, LoadError::kFieldOutOfRange, w,
+    check(sum == entropy::kTotalFrequency, ErrorCode::kFieldOutOfRange, w,
           "frequencies sum to " + num(sum) + ", not 65536");
     er.padding("freq");
     views[c] = {min_c, freqs[c]};
   }
-  check(er.left() == 0, LoadError::kTrailingBytes, "ENTR", "bytes left after the last table");
-  check(pos == total, LoadError::kTrailingBytes, "file",
-        num(static_cast<std::int64_t>(total - pos)) + " bytes after the last section");
+  check(er.left() == 0, ErrorCode::kTrailingBytes, "ENTR", "bytes left after the last table");
+  check(sections.pos() == total, ErrorCode::kTrailingBytes, "file",
+        num(static_cast<std::int64_t>(total - sections.pos())) + " bytes after the last section");
   const entropy::TableStatus st = m.tables.assign(views);
-  check(st.error == entropy::Error::kOk, LoadError::kFieldOutOfRange,
+  check(st.error == entropy::Error::kOk, ErrorCode::kFieldOutOfRange,
         "entropy table " + num(static_cast<std::int64_t>(st.channel)),
         std::string(entropy::to_string(st.error)));
+}
+
+// The whole file, in file order; the first rule broken is thrown as an Error.
+ModelFile parse(std::span<const std::uint8_t> data) {
+  ModelFile m;
+  const Counts n = read_header(data, m);
+  Sections sections(data, n.total);
+  read_tensor_table(sections, n.tensors, m);
+  const Graph g = read_ops(sections, n.ops, m);
+  check_graph(m, g, n.latent_channels);
+  read_entropy_tables(sections, n.ops, n.latent_channels, n.total, m);
   return m;
 }
 
 }  // namespace
 
-std::string_view to_string(LoadError e) noexcept {
-  switch (e) {
-    case LoadError::kOk:
-      return "ok";
-    case LoadError::kTruncated:
-      return "truncated";
-    case LoadError::kBadMagic:
-      return "bad magic";
-    case LoadError::kBadVersion:
-      return "unsupported version";
-    case LoadError::kBadHeaderSize:
-      return "bad header size";
-    case LoadError::kSizeMismatch:
-      return "size mismatch";
-    case LoadError::kCrcMismatch:
-      return "crc mismatch";
-    case LoadError::kModelIdMismatch:
-      return "model id mismatch";
-    case LoadError::kFieldOutOfRange:
-      return "field out of range";
-    case LoadError::kNonZeroPadding:
-      return "non-zero padding or reserved field";
-    case LoadError::kBadSection:
-      return "bad section";
-    case LoadError::kBadGraph:
-      return "bad graph";
-    case LoadError::kTrailingBytes:
-      return "trailing bytes";
-    case LoadError::kUnreadable:
-      return "unreadable file";
-  }
-  return "unknown load error";
-}
-
 bool verifies_model_id() noexcept {
   return EDGEGRASP_EDGE_FW_HAVE_OPENSSL != 0;
 }
 
-LoadResult load_model_file(const std::string& path) {
+Result<ModelFile> load_model_file(const std::string& path) {
   const auto unreadable = [&path](const char* why) {
-    LoadResult r;
-    r.error = LoadError::kUnreadable;
-    r.where = path;
-    r.message = why;
-    return r;
+    return Error{ErrorCode::kUnreadable, path, why};
   };
   std::ifstream in(path, std::ios::binary);
   if (!in.is_open()) return unreadable("cannot be opened");
@@ -484,16 +495,12 @@ LoadResult load_model_file(const std::string& path) {
   return load_model(bytes);
 }
 
-LoadResult load_model(std::span<const std::uint8_t> bytes) {
-  LoadResult result;
+Result<ModelFile> load_model(std::span<const std::uint8_t> bytes) {
   try {
-    result.model = parse(bytes);
-  } catch (Refusal& r) {
-    result.error = r.error;
-    result.where = std::move(r.where);
-    result.message = std::move(r.message);
+    return parse(bytes);
+  } catch (Error& refusal) {
+    return std::move(refusal);
   }
-  return result;
 }
 
 }  // namespace edgegrasp::edge_fw::model

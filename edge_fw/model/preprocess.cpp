@@ -7,9 +7,15 @@ namespace edgegrasp::edge_fw::model {
 void preprocess_rgb(std::span<const std::uint8_t> rgb, std::int32_t height, std::int32_t width,
                     std::int32_t padded_h, std::int32_t padded_w,
                     std::span<std::int8_t> out) noexcept {
+  preprocess_rgb_rows(rgb, height, width, padded_w, out, 0, padded_h);
+}
+
+void preprocess_rgb_rows(std::span<const std::uint8_t> rgb, std::int32_t height, std::int32_t width,
+                         std::int32_t padded_w, std::span<std::int8_t> out, std::int32_t row_begin,
+                         std::int32_t row_end) noexcept {
   const auto w = static_cast<std::size_t>(width);
   const auto pw = static_cast<std::size_t>(padded_w);
-  for (std::int32_t y = 0; y < padded_h; ++y) {
+  for (std::int32_t y = row_begin; y < row_end; ++y) {
     const auto sy =
         static_cast<std::size_t>(y < height ? y : height - 1);  // replicate the last row
     const std::uint8_t* src = rgb.data() + sy * w * 3;

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/io/ppm_file.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/image_file.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 
 namespace {
@@ -78,16 +78,16 @@ int main(int argc, char** argv) {
   Options opt;
   if (argc < 4 || !parse_options(argc, argv, opt)) return usage();
   std::vector<std::uint8_t> image_bytes;
-  const model::LoadResult loaded = model::load_model_file(argv[1]);
-  if (!loaded.model) {
-    std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.describe().c_str());
+  const Result<model::ModelFile> loaded = model::load_model_file(argv[1]);
+  if (!loaded) {
+    std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.error().describe().c_str());
     return 2;
   }
   if (!read_all(argv[2], image_bytes)) {
     std::fprintf(stderr, "cannot read image %s\n", argv[2]);
     return 2;
   }
-  model::RgbImage img;
+  io::RgbImage img;
   if (opt.raw_h != nullptr) {
     long h = 0, w = 0;
     if (!parse_int(opt.raw_h, 1, 8192, h) || !parse_int(opt.raw_w, 1, 8192, w) ||
@@ -100,25 +100,26 @@ int main(int argc, char** argv) {
     img.width = static_cast<std::int32_t>(w);
     img.pixels = std::move(image_bytes);
   } else {
-    std::string err;
-    auto ppm = model::parse_ppm(image_bytes, &err);
+    auto ppm = io::parse_ppm(image_bytes);
     if (!ppm) {
-      std::fprintf(stderr, "image %s refused: %s\n", argv[2], err.c_str());
+      std::fprintf(stderr, "image %s refused: %s\n", argv[2], ppm.error().describe().c_str());
       return 2;
     }
     img = std::move(*ppm);
   }
-  std::string err;
-  auto enc =
-      model::Encoder::create(*loaded.model, img.height, img.width, kernels::best_isa(), &err,
-                             model::Encoder::Plan::kReuse, static_cast<std::uint32_t>(opt.threads));
+  auto enc = model::Encoder::create(*loaded, img.height, img.width, kernels::best_isa(),
+                                    {.threads = static_cast<std::uint32_t>(opt.threads)});
   if (!enc) {
-    std::fprintf(stderr, "cannot plan the encoder: %s\n", err.c_str());
+    std::fprintf(stderr, "cannot plan the encoder: %s\n", enc.error().describe().c_str());
     return 2;
   }
-  const auto latent = enc->encode(img.pixels);
-  std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent.size()));
-  const auto r = codec::encode_latent(latent, loaded.model->tables, stream);
+  const auto latent = enc->run(img.pixels);
+  if (!latent) {
+    std::fprintf(stderr, "cannot encode: %s\n", latent.error().describe().c_str());
+    return 2;
+  }
+  std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent->size()));
+  const auto r = codec::encode_latent(*latent, loaded->tables, stream);
   if (r.error != edgegrasp::entropy::Error::kOk) {
     std::fprintf(stderr, "entropy coding failed: %s\n",
                  std::string(edgegrasp::entropy::to_string(r.error)).c_str());

@@ -10,6 +10,7 @@ edgegrasp_add_test(edge_fw_optimized_conv2d_test SOURCES optimized_conv2d_test.c
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES "^arm64")
   target_compile_options(edge_fw_reference_kernels_test PRIVATE -ffp-contract=off)
 endif()
+edgegrasp_add_test(edge_fw_result_test SOURCES result_test.cpp LIBS edgegrasp::edge_fw_result)
 edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_model_loader_test SOURCES model_loader_test.cpp
                    LIBS edgegrasp::edge_fw edgegrasp::protocol)
@@ -22,7 +23,7 @@ edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
                    LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
-edgegrasp_add_test(edge_fw_image_file_test SOURCES image_file_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_ppm_file_test SOURCES ppm_file_test.cpp LIBS edgegrasp::edge_fw_io)
 edgegrasp_add_test(edge_fw_latent_frame_test SOURCES latent_frame_test.cpp LIBS edgegrasp::edge_fw)
 
 # The encode tool end to end on a golden vector (runs under the emulator in cross builds; the

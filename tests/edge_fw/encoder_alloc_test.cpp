@@ -2,6 +2,7 @@
 // operator new. Also prints the memory the encoder holds (arena + packed weights).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -9,7 +10,7 @@
 #include <new>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "golden_files.hpp"
 
@@ -66,21 +67,21 @@ TEST(EncoderAllocations, Counter_SeesAllocations) {
 // and entropy-coded into a caller buffer, then operator new is never called.
 TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model) << r.describe();
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err);
-  ASSERT_TRUE(enc) << err;
+  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa());
+  ASSERT_TRUE(enc) << enc.error().describe();
   std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
-  ASSERT_EQ(codec::encode_latent(enc->encode(rgb), r.model->tables, stream).error,
+  ASSERT_EQ(codec::encode_latent(*enc->run(rgb), r->tables, stream).error,
             entropy::Error::kOk);  // warm-up
 
   const std::size_t before = g_allocations.load();
   std::size_t bytes_out = 0;
   for (int frame = 0; frame < 3; ++frame) {
-    const auto latent = enc->encode(rgb);
-    const auto res = codec::encode_latent(latent, r.model->tables, stream);
+    const auto latent = enc->run(rgb);
+    ASSERT_TRUE(latent);
+    const auto res = codec::encode_latent(*latent, r->tables, stream);
     ASSERT_EQ(res.error, entropy::Error::kOk);
     bytes_out = res.bytes;
   }
@@ -95,35 +96,46 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   EXPECT_LT(enc->arena_bytes(), 2u * 1024u * 1024u);
 }
 
-// The same with 3 worker threads: the pool is made at create(); a frame wakes it and waits on
-// barriers, which allocate nothing.
+// The same with 3 worker threads, every op split: the pool is made at create(); a frame wakes
+// it and waits on barriers, which allocate nothing.
 TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model) << r.describe();
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err,
-                                    model::Encoder::Plan::kReuse, 3);
-  ASSERT_TRUE(enc) << err;
+  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa(),
+                                        {.threads = 3, .min_split_work = 0});
+  ASSERT_TRUE(enc) << enc.error().describe();
   ASSERT_EQ(enc->threads(), 3u);
-  ASSERT_FALSE(enc->encode(rgb).empty());  // warm-up
+  ASSERT_EQ(enc->split_ops(), r->ops.size());
+  ASSERT_TRUE(enc->run(rgb));  // warm-up
   const std::size_t before = g_allocations.load();
-  for (int frame = 0; frame < 3; ++frame) ASSERT_FALSE(enc->encode(rgb).empty());
+  for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(enc->run(rgb));
   EXPECT_EQ(g_allocations.load() - before, 0u);
 }
 
-TEST(EncoderAllocations, WrongFrameSize_ReturnsEmptyWithoutTouchingMemory) {
+// Given a runner for 29×37, a frame one byte short is refused with its size, and the previous
+// frame's latent is left as it was.
+TEST(EncoderAllocations, WrongFrameSize_IsRefusedWithoutTouchingMemory) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model);
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 29, 37, kernels::best_isa(), &err);
-  ASSERT_TRUE(enc) << err;
-  std::vector<std::uint8_t> short_frame(29 * 37 * 3 - 1);
-  EXPECT_TRUE(enc->encode(short_frame).empty());
-  EXPECT_FALSE(model::Encoder::create(*r.model, 0, 37, kernels::best_isa(), &err));
-  EXPECT_NE(err.find("input size"), std::string::npos);
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r);
+  auto enc = model::GraphRunner::create(*r, 29, 37, kernels::best_isa());
+  ASSERT_TRUE(enc) << enc.error().describe();
+  const std::vector<std::uint8_t> frame(29 * 37 * 3, 200);
+  const auto good = enc->run(frame);
+  ASSERT_TRUE(good);
+  const std::vector<std::int8_t> before(good->begin(), good->end());
+  const std::vector<std::uint8_t> short_frame(29 * 37 * 3 - 1);
+  const auto refused = enc->run(short_frame);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().describe(), "input: image of 3218 bytes, expected 29x37x3");
+  const auto latent = enc->tensor(r->latent_op().out_tensor);
+  EXPECT_TRUE(std::equal(latent.begin(), latent.end(), before.begin(), before.end()));
+  const auto zero = model::GraphRunner::create(*r, 0, 37, kernels::best_isa());
+  ASSERT_FALSE(zero);
+  EXPECT_EQ(zero.error().describe(), "arguments: input size 0x37 outside 1..8192");
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
-// The multi-threaded encoder: every thread count gives the one-thread output bit for bit, on
-// every Isa, for random-weight, trained and tiny models, at sizes where some workers get no rows.
-// Also the worker pool's contract (each worker once per run; sync() orders writes before reads).
+// The multi-threaded graph runner: every thread count gives the one-thread output bit for bit, on
+// every Isa, for random-weight, trained and tiny models, at sizes where some workers get no rows,
+// with every op split and with the default split (small ops on worker 0 alone). Also the worker
+// pool's contract (each worker once per run; sync() orders writes before reads).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/edge_fw/model/worker_pool.hpp"
 #include "golden_files.hpp"
@@ -18,9 +19,9 @@ namespace edgegrasp::edge_fw {
 namespace {
 
 model::ModelFile load(const std::string& path) {
-  model::LoadResult r = model::load_model(test::read_file(path));
-  if (!r.model) throw std::runtime_error(path + " refused: " + r.describe());
-  return std::move(*r.model);
+  Result<model::ModelFile> r = model::load_model(test::read_file(path));
+  if (!r) throw std::runtime_error(path + " refused: " + r.error().describe());
+  return std::move(r).value();
 }
 
 std::vector<std::uint8_t> random_rgb(std::int32_t h, std::int32_t w, std::uint32_t seed) {
@@ -35,32 +36,40 @@ struct Size {
   std::int32_t h, w;
 };
 
-// Given a model, when the same random frames go through encoders of 1, 2, 3 and 5 threads
-// (kKeepAll), then every tensor of every frame is identical to the one-thread encoder's.
+// Given a model, when the same random frames go through runners of 1, 2, 3 and 5 threads
+// (kKeepAll; every op split, or the default split), then every tensor of every frame is
+// identical to the one-thread runner's.
 void expect_threads_match_one_thread(const model::ModelFile& m, const std::vector<Size>& sizes) {
   std::uint32_t seed = 1;
+  const auto keep_all = model::ArenaPlan::kKeepAll;
   for (const Size s : sizes) {
     for (const kernels::Isa isa : kernels::supported_isas()) {
       SCOPED_TRACE(std::to_string(s.h) + "x" + std::to_string(s.w) + " " +
                    std::string(kernels::isa_name(isa)));
-      std::string err;
-      auto one = model::Encoder::create(m, s.h, s.w, isa, &err, model::Encoder::Plan::kKeepAll, 1);
-      ASSERT_TRUE(one) << err;
+      auto one = model::GraphRunner::create(m, s.h, s.w, isa, {.plan = keep_all, .threads = 1});
+      ASSERT_TRUE(one) << one.error().describe();
       EXPECT_EQ(one->threads(), 1u);
-      for (const std::uint32_t n : {2u, 3u, 5u}) {
-        auto many =
-            model::Encoder::create(m, s.h, s.w, isa, &err, model::Encoder::Plan::kKeepAll, n);
-        ASSERT_TRUE(many) << err;
-        EXPECT_EQ(many->threads(), n);
-        for (int frame = 0; frame < 2; ++frame) {  // the second frame reuses the pool
-          const auto rgb = random_rgb(s.h, s.w, seed++);
-          ASSERT_FALSE(one->encode(rgb).empty());
-          ASSERT_FALSE(many->encode(rgb).empty());
-          for (std::uint32_t t = 0; t < m.tensors.size(); ++t) {
-            const auto a = one->tensor(t);
-            const auto b = many->tensor(t);
-            ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()))
-                << n << " threads: tensor " << t << " differs";
+      EXPECT_EQ(one->split_ops(), 0u);
+      for (const std::uint64_t min_split : {std::uint64_t{0}, model::kDefaultMinSplitWork}) {
+        for (const std::uint32_t n : {2u, 3u, 5u}) {
+          SCOPED_TRACE(std::to_string(n) + " threads, split " + std::to_string(min_split));
+          auto many = model::GraphRunner::create(
+              m, s.h, s.w, isa, {.plan = keep_all, .threads = n, .min_split_work = min_split});
+          ASSERT_TRUE(many) << many.error().describe();
+          EXPECT_EQ(many->threads(), n);
+          if (min_split == 0) {
+            EXPECT_EQ(many->split_ops(), m.ops.size());
+          }
+          for (int frame = 0; frame < 2; ++frame) {  // the second frame reuses the pool
+            const auto rgb = random_rgb(s.h, s.w, seed++);
+            ASSERT_TRUE(one->run(rgb));
+            ASSERT_TRUE(many->run(rgb));
+            for (std::uint32_t t = 0; t < m.tensors.size(); ++t) {
+              const auto a = one->tensor(t);
+              const auto b = many->tensor(t);
+              ASSERT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()))
+                  << n << " threads: tensor " << t << " differs";
+            }
           }
         }
       }
@@ -89,27 +98,43 @@ TEST(EncoderThreads, TinyModels_MatchOneThread) {
 
 TEST(EncoderThreads, ThreadCountOutsideRange_IsRefused) {
   const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
-  for (const std::uint32_t n : {0u, model::Encoder::kMaxThreads + 1}) {
-    std::string err;
-    EXPECT_FALSE(model::Encoder::create(m, 29, 37, kernels::best_isa(), &err,
-                                        model::Encoder::Plan::kReuse, n));
-    EXPECT_NE(err.find("threads"), std::string::npos) << err;
+  for (const std::uint32_t n : {0u, model::GraphRunner::kMaxThreads + 1}) {
+    const auto r = model::GraphRunner::create(m, 29, 37, kernels::best_isa(), {.threads = n});
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(r.error().describe(), "arguments: threads " + std::to_string(n) + " outside 1..64");
   }
 }
 
-// A moved encoder keeps its pool and still matches.
-TEST(EncoderThreads, MovedEncoder_StillEncodes) {
+// A moved runner keeps its pool and still matches.
+TEST(EncoderThreads, MovedRunner_StillRuns) {
   const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
-  std::string err;
-  auto one = model::Encoder::create(m, 29, 37, kernels::best_isa(), &err);
-  auto many =
-      model::Encoder::create(m, 29, 37, kernels::best_isa(), &err, model::Encoder::Plan::kReuse, 3);
-  ASSERT_TRUE(one && many) << err;
-  model::Encoder moved = std::move(*many);
+  auto one = model::GraphRunner::create(m, 29, 37, kernels::best_isa());
+  auto many = model::GraphRunner::create(m, 29, 37, kernels::best_isa(),
+                                         {.threads = 3, .min_split_work = 0});
+  ASSERT_TRUE(one && many);
+  model::GraphRunner moved = std::move(*many);
+  ASSERT_EQ(moved.split_ops(), m.ops.size());
   const auto rgb = random_rgb(29, 37, 99);
-  const auto a = one->encode(rgb);
-  const auto b = moved.encode(rgb);
-  EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()));
+  const auto a = one->run(rgb);
+  const auto b = moved.run(rgb);
+  ASSERT_TRUE(a && b);
+  EXPECT_TRUE(std::equal(a->begin(), a->end(), b->begin(), b->end()));
+}
+
+// Given the default split, a frame too small for any op to pay for a barrier runs on the
+// calling thread alone (no op split), and a 320×240 frame shares its large ops but keeps the
+// smallest (the latent conv: 20×15×... ) on worker 0.
+TEST(EncoderThreads, DefaultSplit_FallsBackToOneThreadForSmallOps) {
+  const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
+  const auto tiny = model::GraphRunner::create(m, 29, 37, kernels::best_isa(), {.threads = 2});
+  ASSERT_TRUE(tiny);
+  EXPECT_EQ(tiny->threads(), 2u);
+  EXPECT_EQ(tiny->split_ops(), 0u);
+  const auto qvga = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = 2});
+  ASSERT_TRUE(qvga);
+  EXPECT_GT(qvga->split_ops(), 0u);
+  EXPECT_LT(qvga->split_ops(), m.ops.size());
 }
 
 struct PoolProbe {

@@ -11,7 +11,7 @@
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/kernels/requantize.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "golden_files.hpp"
 
@@ -32,9 +32,9 @@ std::string dir_of(const GoldenSet& g) {
 
 model::ModelFile load(const GoldenSet& g) {
   const auto bytes = read_file(dir_of(g) + g.model);
-  model::LoadResult r = model::load_model(bytes);
-  if (!r.model) throw std::runtime_error(std::string(g.model) + " refused: " + r.describe());
-  return std::move(*r.model);
+  Result<model::ModelFile> r = model::load_model(bytes);
+  if (!r) throw std::runtime_error(std::string(g.model) + " refused: " + r.error().describe());
+  return std::move(r).value();
 }
 
 std::string hex(const std::array<std::uint8_t, 8>& id) {
@@ -67,10 +67,9 @@ TEST_P(Golden, TinyImage_EveryTensorMatches) {
   const model::ModelFile m = load(GetParam());
   const auto rgb = read_file(dir_of(GetParam()) + "tiny_29x37.rgb");
   for (const kernels::Isa isa : kernels::supported_isas()) {
-    std::string err;
-    auto enc = model::Encoder::create(m, 29, 37, isa, &err, model::Encoder::Plan::kKeepAll);
-    ASSERT_TRUE(enc) << err;
-    ASSERT_FALSE(enc->encode(rgb).empty());
+    auto enc = model::GraphRunner::create(m, 29, 37, isa, {.plan = model::ArenaPlan::kKeepAll});
+    ASSERT_TRUE(enc) << enc.error().describe();
+    ASSERT_TRUE(enc->run(rgb));
     for (std::uint32_t t = 0; t < m.tensors.size(); ++t) {
       const auto want = read_file(dir_of(GetParam()) + "tiny_29x37.t" + std::to_string(t) + ".i8");
       EXPECT_TRUE(same(enc->tensor(t), want))
@@ -92,16 +91,20 @@ TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
     const auto want_stream = read_file(base + ".rans");
     ASSERT_EQ(rgb.size(), static_cast<std::size_t>(v.height * v.width * 3));
     for (const kernels::Isa isa : kernels::supported_isas()) {
-      for (const std::uint32_t threads : {1u, 2u, 3u}) {
-        const std::string what =
-            std::string(kernels::isa_name(isa)) + ", " + std::to_string(threads) + " threads";
-        std::string err;
-        auto enc = model::Encoder::create(m, v.height, v.width, isa, &err,
-                                          model::Encoder::Plan::kReuse, threads);
-        ASSERT_TRUE(enc) << err;
+      // The default split (large ops shared, small ones on worker 0) and every op split.
+      const model::RunnerOptions variants[] = {
+          {.threads = 1}, {.threads = 2}, {.threads = 3}, {.threads = 3, .min_split_work = 0}};
+      for (const model::RunnerOptions& options : variants) {
+        const std::string what = std::string(kernels::isa_name(isa)) + ", " +
+                                 std::to_string(options.threads) + " threads, split " +
+                                 std::to_string(options.min_split_work);
+        auto enc = model::GraphRunner::create(m, v.height, v.width, isa, options);
+        ASSERT_TRUE(enc) << enc.error().describe();
         EXPECT_EQ(enc->latent_shape().h, v.latent_h);
         EXPECT_EQ(enc->latent_shape().w, v.latent_w);
-        const auto latent = enc->encode(rgb);
+        const auto run = enc->run(rgb);
+        ASSERT_TRUE(run) << run.error().describe();
+        const std::span<const std::int8_t> latent = *run;
         EXPECT_TRUE(same(latent, want_latent)) << what << ": latent differs";
         std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(latent.size()));
         const auto r = codec::encode_latent(latent, m.tables, stream);

@@ -17,8 +17,8 @@ namespace {
 efw::model::ModelFile golden_model(std::vector<std::uint8_t>& bytes) {
   bytes = efw::test::read_file(efw::test::golden_dir() + "random_model.egm");
   auto loaded = efw::model::load_model(bytes);
-  if (!loaded.model) throw std::runtime_error(loaded.describe());
-  return std::move(*loaded.model);
+  if (!loaded) throw std::runtime_error(loaded.error().describe());
+  return std::move(loaded).value();
 }
 
 }  // namespace
@@ -41,9 +41,8 @@ TEST(LatentFrame, WireModelIdIsTheIdBytesLittleEndian) {
 TEST(LatentFrame, CarriesShapeSizeStepAndBytesAndIsValid) {
   std::vector<std::uint8_t> bytes;
   const auto m = golden_model(bytes);
-  std::string err;
-  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa(), &err);
-  ASSERT_TRUE(enc.has_value()) << err;
+  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa());
+  ASSERT_TRUE(enc) << enc.error().describe();
   const auto stream = efw::test::read_file(efw::test::golden_dir() + "qvga_240x320.rans");
   const auto f = efw::codec::latent_frame(m, enc->latent_shape(), 240, 320, stream, 42);
   EXPECT_EQ(f.scheme, ep::Scheme::kLatent);

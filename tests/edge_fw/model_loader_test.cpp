@@ -51,26 +51,27 @@ std::size_t section(const Bytes& b, std::size_t index) {
   return pos;
 }
 
-LoadResult load(const Bytes& b) {
+Result<ModelFile> load(const Bytes& b) {
   return load_model(b);
 }
 
-void expect_refused(const Bytes& b, LoadError e, const std::string& where,
+void expect_refused(const Bytes& b, ErrorCode e, const std::string& where,
                     const std::string& what) {
-  const LoadResult r = load(b);
-  EXPECT_FALSE(r.model.has_value());
-  EXPECT_EQ(r.error, e) << r.describe();
-  EXPECT_NE(r.where.find(where), std::string::npos) << r.describe();
-  EXPECT_NE(r.message.find(what), std::string::npos) << r.describe();
+  const Result<ModelFile> r = load(b);
+  ASSERT_FALSE(r.ok());
+  const Error& err = r.error();
+  EXPECT_EQ(err.code, e) << err.describe();
+  EXPECT_NE(err.where.find(where), std::string::npos) << err.describe();
+  EXPECT_NE(err.message.find(what), std::string::npos) << err.describe();
 }
 
 TEST(ModelLoader, GoldenModel_Loads) {
-  const LoadResult r = load(golden());
-  ASSERT_TRUE(r.model) << r.describe();
-  EXPECT_EQ(r.model->ops.size(), 12u);  // 2 convs, 3 × (conv, conv, add), latent conv
-  EXPECT_EQ(r.model->tensors.size(), 13u);
-  EXPECT_EQ(r.model->pad_rule, PadRule::kReplicateToMultiple);
-  const auto& first = std::get<ConvOp>(r.model->ops[0]);
+  const Result<ModelFile> r = load(golden());
+  ASSERT_TRUE(r) << r.error().describe();
+  EXPECT_EQ(r->ops.size(), 12u);  // 2 convs, 3 × (conv, conv, add), latent conv
+  EXPECT_EQ(r->tensors.size(), 13u);
+  EXPECT_EQ(r->pad_rule, PadRule::kReplicateToMultiple);
+  const auto& first = std::get<ConvOp>(r->ops[0]);
   EXPECT_EQ(first.params.k_h, 4);
   EXPECT_EQ(first.params.stride_h, 4);
   EXPECT_EQ(first.params.in_zp, -128);
@@ -81,34 +82,34 @@ TEST(ModelLoader, Header_EachFieldRefusedByName) {
   const Bytes good = golden();
   Bytes b = good;
   b[0] = 'X';
-  expect_refused(b, LoadError::kBadMagic, "header", "magic");
+  expect_refused(b, ErrorCode::kBadMagic, "header", "magic");
   b = good;
   put32(b, 8, 2);
-  expect_refused(b, LoadError::kBadVersion, "header", "format_version 2");
+  expect_refused(b, ErrorCode::kBadVersion, "header", "format_version 2");
   b = good;
   put32(b, 12, 44);
-  expect_refused(b, LoadError::kBadHeaderSize, "header", "header_size 44");
+  expect_refused(b, ErrorCode::kBadHeaderSize, "header", "header_size 44");
   b = good;
   put32(b, 16, static_cast<std::uint32_t>(b.size() + 4));
-  expect_refused(b, LoadError::kSizeMismatch, "header", "total_size");
+  expect_refused(b, ErrorCode::kSizeMismatch, "header", "total_size");
   b = good;
   b[40] = 2;  // pad_rule
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "header", "pad_rule");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "header", "pad_rule");
   b = good;
   b[46] = 1;  // reserved
   reseal(b);
-  expect_refused(b, LoadError::kNonZeroPadding, "header", "reserved");
+  expect_refused(b, ErrorCode::kNonZeroPadding, "header", "reserved");
   b = good;
   b[36] = 4;  // in_channels
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "header", "in_channels");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "header", "in_channels");
 }
 
 TEST(ModelLoader, CorruptedByte_IsACrcMismatch) {
   Bytes b = golden();
   b[b.size() / 2] ^= 0x10;
-  expect_refused(b, LoadError::kCrcMismatch, "header", "crc32c");
+  expect_refused(b, ErrorCode::kCrcMismatch, "header", "crc32c");
 }
 
 TEST(ModelLoader, WrongModelId_IsRefusedWhereVerified) {
@@ -116,7 +117,7 @@ TEST(ModelLoader, WrongModelId_IsRefusedWhereVerified) {
   Bytes b = golden();
   b[24] ^= 1;
   put32(b, 20, protocol::crc32c(std::span(b).subspan(24)));
-  expect_refused(b, LoadError::kModelIdMismatch, "header", "model_id");
+  expect_refused(b, ErrorCode::kModelIdMismatch, "header", "model_id");
 }
 
 TEST(ModelLoader, ConvFields_EachRefusedByName) {
@@ -129,43 +130,43 @@ TEST(ModelLoader, ConvFields_EachRefusedByName) {
   Bytes b = good;
   b[op0 + 8] = 17;  // k_h
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "k_h 17");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "k_h 17");
   b = good;
   b[op0 + 10] = 0;  // stride_h
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "stride_h 0");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "stride_h 0");
   b = good;
   b[op0 + 12] = 4;  // pad_top = k_h
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "pad_top 4");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "pad_top 4");
   b = good;
   b[op0 + 40 + 5] = 0x80;  // weight −128
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "weights[5]");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "weights[5]");
   b = good;
   put32(b, mult + 4 * 7, (1u << 30) - 1);
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "channel 7 multiplier");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "channel 7 multiplier");
   b = good;
   put32(b, shift + 4 * 3, 1);
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "channel 3 shift 1");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "channel 3 shift 1");
   b = good;
   b[op0 + 20] = 3;  // activation
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "op 0 (CONV)", "activation 3");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "op 0 (CONV)", "activation 3");
   b = good;
   b[op0 + 21] = 1;  // reserved after activation
   reseal(b);
-  expect_refused(b, LoadError::kNonZeroPadding, "op 0 (CONV)", "reserved");
+  expect_refused(b, ErrorCode::kNonZeroPadding, "op 0 (CONV)", "reserved");
   b = good;
   put32(b, op0 + 4, 0);  // out_tensor 0: the input cannot be written
   reseal(b);
-  expect_refused(b, LoadError::kBadGraph, "op 0 (CONV)", "out_tensor 0");
+  expect_refused(b, ErrorCode::kBadGraph, "op 0 (CONV)", "out_tensor 0");
   b = good;
   put32(b, op0, 5);  // in_tensor not yet written
   reseal(b);
-  expect_refused(b, LoadError::kBadGraph, "op 0 (CONV)", "in_tensor 5 not yet written");
+  expect_refused(b, ErrorCode::kBadGraph, "op 0 (CONV)", "in_tensor 5 not yet written");
 }
 
 TEST(ModelLoader, Sections_TagSizeAndOrderRefused) {
@@ -174,15 +175,15 @@ TEST(ModelLoader, Sections_TagSizeAndOrderRefused) {
   const std::size_t s2 = section(good, 2);
   b[s2] = 'X';
   reseal(b);
-  expect_refused(b, LoadError::kBadSection, "section 2", "unexpected tag");
+  expect_refused(b, ErrorCode::kBadSection, "section 2", "unexpected tag");
   b = good;
   put32(b, section(good, 0) + 4, 16 * 12);  // TNSR payload too short for 13 tensors
   reseal(b);
-  expect_refused(b, LoadError::kBadSection, "section 0", "16 * tensor_count");
+  expect_refused(b, ErrorCode::kBadSection, "section 0", "16 * tensor_count");
   b = good;
   b.insert(b.end(), {0, 0, 0, 0});
   reseal(b);
-  expect_refused(b, LoadError::kTrailingBytes, "file", "4 bytes after the last section");
+  expect_refused(b, ErrorCode::kTrailingBytes, "file", "4 bytes after the last section");
 }
 
 TEST(ModelLoader, TensorAndEntropyFields_RefusedByName) {
@@ -190,22 +191,22 @@ TEST(ModelLoader, TensorAndEntropyFields_RefusedByName) {
   Bytes b = good;
   put32(b, section(good, 0) + 8 + 16 * 2 + 4, 200);  // tensor 2 zero_point
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "tensor 2", "zero_point 200");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "tensor 2", "zero_point 200");
   b = good;
   const std::size_t entr = section(good, 13) + 8;  // after TNSR and 12 ops
   const std::size_t freq0 = entr + 8;
   b[freq0] = static_cast<std::uint8_t>(b[freq0] + 1);
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "entropy table 0", "sum");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "entropy table 0", "sum");
   b = good;
   b[freq0] = 0;
   b[freq0 + 1] = 0;
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "entropy table 0", "freq[0] is 0");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "entropy table 0", "freq[0] is 0");
   b = good;
   put32(b, entr + 4, 0);  // n_c = 0
   reseal(b);
-  expect_refused(b, LoadError::kFieldOutOfRange, "entropy table 0", "n_c 0");
+  expect_refused(b, ErrorCode::kFieldOutOfRange, "entropy table 0", "n_c 0");
 }
 
 // Given any truncation (resealed so that only the structure is wrong), the loader refuses it
@@ -215,29 +216,20 @@ TEST(ModelLoader, EveryTruncation_IsRefused) {
   for (std::size_t len = 0; len < good.size(); len += (len < 4096 ? 4 : 997 * 4)) {
     Bytes b(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(len));
     if (b.size() >= 48) reseal(b);
-    const LoadResult r = load(b);
-    EXPECT_FALSE(r.model.has_value()) << "length " << len;
-    EXPECT_NE(r.error, LoadError::kOk);
+    const Result<ModelFile> r = load(b);
+    EXPECT_FALSE(r.ok()) << "length " << len;
+    EXPECT_NE(r.error().code, ErrorCode::kOk);
   }
 }
 
 TEST(ModelLoader, File_LoadsTheSameAsBytesAndNamesAnUnreadablePath) {
   const auto from_file = load_model_file(test::golden_dir() + "random_model.egm");
-  ASSERT_TRUE(from_file.model) << from_file.describe();
-  EXPECT_EQ(from_file.model->model_id, load_model(golden()).model->model_id);
+  ASSERT_TRUE(from_file) << from_file.error().describe();
+  EXPECT_EQ(from_file->model_id, load_model(golden())->model_id);
   const auto missing = load_model_file("/nonexistent/encoder_9.egm");
-  EXPECT_FALSE(missing.model);
-  EXPECT_EQ(missing.error, LoadError::kUnreadable);
-  EXPECT_EQ(missing.describe(), "/nonexistent/encoder_9.egm: cannot be opened");
-}
-
-TEST(ModelLoader, ErrorNames_AreDistinct) {
-  std::vector<std::string_view> names;
-  for (int e = 0; e <= static_cast<int>(LoadError::kUnreadable); ++e) {
-    names.push_back(to_string(static_cast<LoadError>(e)));
-  }
-  std::sort(names.begin(), names.end());
-  EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end());
+  EXPECT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::kUnreadable);
+  EXPECT_EQ(missing.error().describe(), "/nonexistent/encoder_9.egm: cannot be opened");
 }
 
 }  // namespace

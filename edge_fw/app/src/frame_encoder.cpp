@@ -52,16 +52,19 @@ class LatentEncoder final : public FrameEncoder {
 
   bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
               std::string& error) override {
-    const auto h = encoder_.input_height(), w = encoder_.input_width();
-    if (!check_size(rgb, h, w, error)) return false;
-    const auto latent = encoder_.encode(rgb);
-    const auto coded = codec::encode_latent(latent, model_.tables, stream_);
+    const auto latent = encoder_.run(rgb);
+    if (!latent) {
+      error = latent.error().message;  // "image of N bytes, expected HxWx3", as the others say
+      return false;
+    }
+    const auto coded = codec::encode_latent(*latent, model_.tables, stream_);
     if (coded.error != entropy::Error::kOk) {
       error = "rANS coding failed: " + std::string(entropy::to_string(coded.error));
       return false;
     }
     auto data = std::move(out.data);  // keep the caller's capacity
-    out = codec::latent_frame(model_, encoder_.latent_shape(), h, w, {}, capture_us);
+    out = codec::latent_frame(model_, encoder_.latent_shape(), encoder_.input_height(),
+                              encoder_.input_width(), {}, capture_us);
     data.assign(stream_.begin(), stream_.begin() + static_cast<std::ptrdiff_t>(coded.bytes));
     out.data = std::move(data);
     return true;
@@ -139,9 +142,12 @@ class JpegEncoder final : public FrameEncoder {
 std::unique_ptr<FrameEncoder> make_latent_encoder(const model::ModelFile& model, std::string name,
                                                   std::int32_t height, std::int32_t width,
                                                   std::uint32_t threads, std::string& error) {
-  auto encoder = model::Encoder::create(model, height, width, kernels::best_isa(), &error,
-                                        model::Encoder::Plan::kReuse, threads);
-  if (!encoder) return nullptr;
+  auto encoder =
+      model::Encoder::create(model, height, width, kernels::best_isa(), {.threads = threads});
+  if (!encoder) {
+    error = encoder.error().describe();
+    return nullptr;
+  }
   return std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name));
 }
 

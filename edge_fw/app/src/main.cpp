@@ -215,8 +215,10 @@ int run(const Options& o) {
   // The codec point this connection announces (HELLO names one model).
   const std::string egm = o.models + "/encoder_" + std::to_string(o.point) + ".egm";
   auto loaded = edgegrasp::edge_fw::model::load_model_file(egm);
-  if (!loaded.model) throw std::runtime_error("model " + egm + " refused: " + loaded.describe());
-  const auto& model = *loaded.model;
+  if (!loaded) {
+    throw std::runtime_error("model " + egm + " refused: " + loaded.error().describe());
+  }
+  const auto& model = *loaded;
 
   auto calibration = calib::load_calibration(o.calibration);
   if (!calibration) {

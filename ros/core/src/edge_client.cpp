@@ -221,11 +221,11 @@ std::unique_ptr<EdgeClient> EdgeClient::create(const EdgeClientConfig& config, s
   if (c.scheme == "latent") {
     const std::string egm = c.models + "/encoder_" + std::to_string(c.point) + ".egm";
     auto loaded = edge_fw::model::load_model_file(egm);
-    if (!loaded.model) {
-      error = "model " + egm + " refused: " + loaded.describe();
+    if (!loaded) {
+      error = "model " + egm + " refused: " + loaded.error().describe();
       return nullptr;
     }
-    impl->model = std::move(loaded.model);
+    impl->model = std::move(loaded).value();
     edge_fw::codec::announce_latent(*impl->model, hello);
     impl->name = "latent" + std::to_string(c.point);
   } else if (c.scheme == "jpeg") {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/protocol/crc32c.hpp"
 
@@ -27,17 +27,18 @@ namespace {
 using namespace edgegrasp::edge_fw;
 
 void check_and_run(const std::vector<std::uint8_t>& bytes) {
-  const model::LoadResult r = model::load_model(bytes);
-  if (r.model.has_value() != (r.error == model::LoadError::kOk)) std::abort();
-  if (!r.model) {
-    if (r.where.empty() || r.message.empty()) std::abort();  // every refusal names its field
+  const Result<model::ModelFile> r = model::load_model(bytes);
+  if (r.ok() != (r.error().code == ErrorCode::kOk)) std::abort();
+  if (!r) {
+    // every refusal names its field
+    if (r.error().where.empty() || r.error().message.empty()) std::abort();
     return;
   }
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 17, 23, kernels::best_isa(), &err);
+  auto enc = model::GraphRunner::create(*r, 17, 23, kernels::best_isa());
   if (!enc) return;
   std::vector<std::uint8_t> rgb(17 * 23 * 3, 77);
-  if (enc->encode(rgb).size() != enc->latent_shape().elements()) std::abort();
+  const auto latent = enc->run(rgb);
+  if (!latent || latent->size() != enc->latent_shape().elements()) std::abort();
 }
 
 // Inputs are capped at 16 KiB unless the command line sets -max_len: the seeds are ≤ 7 KB, a
@@ -63,9 +64,9 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> bytes(data, data + size);
-  const model::LoadResult first = model::load_model(bytes);
-  if (first.error != model::LoadError::kCrcMismatch &&
-      first.error != model::LoadError::kModelIdMismatch) {
+  const Result<model::ModelFile> first = model::load_model(bytes);
+  if (first.error().code != ErrorCode::kCrcMismatch &&
+      first.error().code != ErrorCode::kModelIdMismatch) {
     check_and_run(bytes);
     return 0;
   }

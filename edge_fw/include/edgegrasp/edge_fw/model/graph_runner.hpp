@@ -1,0 +1,143 @@
+#pragma once
+// The graph runner: runs any loaded model's ops (CONV2D, ADD) over one arena planned when the
+// runner is created. After create(), run() allocates nothing: every tensor, the preprocessed
+// input and the kernels' scratch live in the arena; packed weights live in a second buffer made
+// at create(). The edge's image encoder is one use of it (encoder.hpp).
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/edge_fw/model/model_file.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
+
+namespace edgegrasp::edge_fw::model {
+
+class WorkerPool;
+
+struct TensorShape {
+  std::int32_t h = 0, w = 0, c = 0;
+  std::size_t elements() const noexcept {
+    return static_cast<std::size_t>(h) * static_cast<std::size_t>(w) * static_cast<std::size_t>(c);
+  }
+};
+
+// kReuse shares arena memory between tensors whose lifetimes do not overlap; kKeepAll gives
+// every tensor its own block (so tensor() shows all of them after a run).
+enum class ArenaPlan : std::uint8_t { kReuse, kKeepAll };
+
+// Below this many multiply-accumulates (a CONV; an ADD counts one per element) per worker, an op
+// runs on the calling thread alone: splitting it would cost more in barriers than it saves.
+inline constexpr std::uint64_t kDefaultMinSplitWork = 1u << 19;
+
+struct RunnerOptions {
+  ArenaPlan plan = ArenaPlan::kReuse;
+  // Workers (1..GraphRunner::kMaxThreads) that share each op; the caller is worker 0.
+  std::uint32_t threads = 1;
+  // An op is split across the workers only if each gets at least this much work (0: split every
+  // op, as the tests do to cover idle workers). No op split: the pool is never woken.
+  std::uint64_t min_split_work = kDefaultMinSplitWork;
+};
+
+class GraphRunner {
+ public:
+  static constexpr std::uint32_t kMaxThreads = 64;
+
+  // Plans every tensor's shape for height×width RGB frames, packs the weights for `isa` and lays
+  // out the arena. Refuses (kInvalidArgument) a size outside 1..8192 or threads outside
+  // 1..kMaxThreads (where = "arguments"), and (kUnsupportedShape, where = "op i") a size for which
+  // some op's output is empty or an ADD's inputs disagree. With threads > 1 the pool (threads − 1
+  // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's padded-input
+  // rows, then its output rows) or an ADD's elements go to the workers in contiguous ranges with a
+  // barrier between phases. Workers need no scratch of their own: they fill disjoint rows of the
+  // one padded input, and the kernels keep their accumulators in registers. Every thread count and
+  // split gives bit-identical output.
+  static Result<GraphRunner> create(const ModelFile& model, std::int32_t height, std::int32_t width,
+                                    kernels::Isa isa, const RunnerOptions& options = {});
+
+  // One frame: rgb is height×width×3 uint8. Returns the last op's output (for an encoder model,
+  // the latent: NHWC int8, latent_shape()), a view into the arena valid until the next call.
+  // Refuses (kInvalidArgument) an rgb of the wrong size without touching the arena. Allocates
+  // only to describe a refusal.
+  Result<std::span<const std::int8_t>> run(std::span<const std::uint8_t> rgb);
+
+  // The tensor `t` of the last run() (for op-by-op comparisons), NHWC. With ArenaPlan::kReuse
+  // only the latent is sure to survive the frame.
+  std::span<const std::int8_t> tensor(std::uint32_t t) const noexcept;
+  TensorShape tensor_shape(std::uint32_t t) const noexcept { return tensors_[t].shape; }
+  TensorShape latent_shape() const noexcept { return tensors_[latent_].shape; }
+  std::int32_t input_height() const noexcept { return height_; }
+  std::int32_t input_width() const noexcept { return width_; }
+
+  kernels::Isa isa() const noexcept { return isa_; }
+  std::uint32_t threads() const noexcept { return threads_; }
+  // How many ops are split across the workers (0 with one thread, or when no op is big enough).
+  std::uint32_t split_ops() const noexcept;
+  std::size_t arena_bytes() const noexcept { return arena_size_; }
+  std::size_t packed_weight_bytes() const noexcept { return packed_size_; }
+  std::size_t scratch_bytes() const noexcept { return scratch_size_; }
+  std::uint64_t macs() const noexcept { return macs_; }  // multiply-accumulates per frame
+
+ private:
+  struct AlignedFree {
+    void operator()(std::byte* p) const noexcept;
+  };
+  struct PoolDelete {  // WorkerPool stays out of this header (it pulls in <thread>)
+    void operator()(WorkerPool* p) const noexcept;
+  };
+  using Buffer = std::unique_ptr<std::byte[], AlignedFree>;
+  static Buffer allocate(std::size_t bytes);
+
+  struct Tensor {
+    TensorShape shape;
+    std::size_t offset = 0;  // in the arena
+  };
+  struct ConvStep {
+    kernels::Conv2dParams params;
+    std::uint32_t in, out;
+    std::size_t packed_offset, packed_size;
+  };
+  struct AddStep {
+    kernels::AddParams params;
+    std::uint32_t in1, in2, out;
+  };
+  struct Step {
+    bool is_conv;
+    bool split;  // shared by the workers (else worker 0 runs it whole)
+    ConvStep conv;
+    AddStep add;
+  };
+
+  GraphRunner() = default;
+  std::optional<Error> plan_steps(const ModelFile& model);
+  void plan_arena(ArenaPlan plan);
+  void pack_weights(const ModelFile& model);
+  void plan_split(const RunnerOptions& options);
+
+  std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
+  std::span<std::byte> scratch() noexcept;
+  void run_step(const Step& s) noexcept;
+  void run_steps(std::uint32_t worker, std::uint32_t workers) noexcept;
+  static void run_steps_job(void* self, std::uint32_t worker) noexcept;
+
+  std::int32_t height_ = 0, width_ = 0;
+  kernels::Isa isa_{};
+  std::vector<Tensor> tensors_;
+  std::vector<Step> steps_;
+  std::uint32_t latent_ = 0;
+  Buffer arena_;
+  std::size_t arena_size_ = 0;
+  std::size_t scratch_offset_ = 0, scratch_size_ = 0;
+  Buffer packed_;
+  std::size_t packed_size_ = 0;
+  std::uint64_t macs_ = 0;
+  std::uint32_t threads_ = 1;
+  std::span<const std::uint8_t> rgb_;  // the frame run() is working on (read by the workers)
+  std::unique_ptr<WorkerPool, PoolDelete> pool_;  // null when threads = 1 or no op is split
+};
+
+}  // namespace edgegrasp::edge_fw::model
