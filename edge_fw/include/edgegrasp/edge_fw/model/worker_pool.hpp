@@ -1,13 +1,16 @@
 #pragma once
-// A fixed team of worker threads made once (at Encoder creation) and reused for every frame:
+// A fixed team of worker threads made once (at GraphRunner creation) and reused for every frame:
 // run() wakes them, each runs the same job with its own index, and run() returns when all are
 // done. The calling thread is worker 0, so a pool of size n starts n − 1 threads. Nothing is
 // allocated and no thread is created after the constructor.
+//
+// Waiting spins first, then sleeps: a frame has ~2 barriers per conv, each a few microseconds
+// apart, and a futex sleep/wake costs 5–50 µs, more than a small conv's share of work; a worker
+// that misses the spin window yields, then sleeps (std::atomic::wait), so an idle pool takes no
+// CPU.
 
-#include <barrier>
-#include <condition_variable>
+#include <atomic>
 #include <cstdint>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -29,21 +32,23 @@ class WorkerPool {
   void run(Job job, void* ctx) noexcept;
 
   // Inside a job only: returns once every worker has called it the same number of times, so
-  // all writes before it (any worker) are visible to all reads after it (std::barrier's
-  // happens-before). Every worker must make the same sequence of sync() calls.
-  void sync() noexcept { phase_.arrive_and_wait(); }
+  // all writes before it (any worker) are visible to all reads after it (release/acquire on the
+  // barrier's counters). Every worker must make the same sequence of sync() calls.
+  void sync() noexcept;
 
  private:
   void worker_loop(std::uint32_t index) noexcept;
 
   std::uint32_t size_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::uint64_t generation_ = 0;  // bumped per run(); workers wait for a change (under mutex_)
-  bool stop_ = false;
+  // Each on its own cache line: workers spin on them.
+  alignas(64) std::atomic<std::uint32_t> generation_{0};  // bumped per run() and at stop
+  alignas(64) std::atomic<std::uint32_t> arrived_{0};     // workers at the current barrier
+  alignas(64) std::atomic<std::uint32_t> phase_{0};       // bumped when a barrier opens
+  // Written by run() (and the destructor) before generation_ is bumped, read after a worker sees
+  // the bump: ordered by generation_'s release/acquire.
   Job job_ = nullptr;
   void* ctx_ = nullptr;
-  std::barrier<> phase_;  // in-job sync() and the end of each run
+  bool stop_ = false;
   std::vector<std::thread> threads_;
 };
 
