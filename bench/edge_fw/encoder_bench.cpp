@@ -10,8 +10,9 @@
 //               built with cv::dnn layers (no encoder ONNX is exported).
 // All three also run on all threads ("/threads:all", N = std::thread::hardware_concurrency()):
 // ours with an N-worker GraphRunner, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
-// Ours also runs on 2 threads ("/threads:2") for the scaling table: 1, 2 and N workers, wall time
-// for all three (a speed-up is a wall-time ratio), and how many ops each split shares.
+// Ours also runs on 2 threads for the scaling table: "/threads:2/shared" always on the workers,
+// "/threads:2" as shipped (the measured fallback runs the faster of workers and one thread);
+// wall time throughout (a speed-up is a wall-time ratio), and how many ops each split shares.
 // After the runs it prints the ratios, MAC/s against this CPU's peak, and a per-layer table
 // (ours vs XNNPACK at 320×240).
 #include <benchmark/benchmark.h>
@@ -221,10 +222,10 @@ std::uint32_t all_threads() {
 
 std::map<std::pair<int, std::uint32_t>, std::uint32_t> g_split_ops;  // (size, threads) → ops split
 
-void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads) {
+void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true) {
   const Size s = kSizes[size];
-  auto enc =
-      model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(), {.threads = threads});
+  auto enc = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
+                                        {.threads = threads, .measured_fallback = fallback});
   if (!enc) {
     state.SkipWithError(enc.error().describe().c_str());
     return;
@@ -236,7 +237,8 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads) {
   g_split_ops[{size, threads}] = enc->split_ops();
   state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
                  std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
-                 "/" + std::to_string(g_model->ops.size()) + " ops split");
+                 "/" + std::to_string(g_model->ops.size()) + " ops split" +
+                 (threads > 1 && !enc->ran_on_workers() ? ", fell back to 1 thread" : ""));
 }
 
 void BM_Xnnpack(benchmark::State& state, int size, int all) {
@@ -393,6 +395,10 @@ int main(int argc, char** argv) {
             ("Edgegrasp/" + tag + "/threads:2").c_str(),
             [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2); });
         two->Unit(benchmark::kMillisecond)->UseRealTime();
+        auto* shared = benchmark::RegisterBenchmark(
+            ("Edgegrasp/" + tag + "/threads:2/shared").c_str(),
+            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2, false); });
+        shared->Unit(benchmark::kMillisecond)->UseRealTime();
       }
       auto* x = benchmark::RegisterBenchmark(
           ("Xnnpack/" + tag + th).c_str(),
@@ -452,15 +458,15 @@ int main(int argc, char** argv) {
       const auto it = rep.wall.find(n);
       return it == rep.wall.end() ? 0.0 : it->second;
     };
-    const std::string one = base + "/threads:1", two = base + "/threads:2/real_time",
-                      all = base + "/threads:all/real_time";
-    const double t1 = wall(one), t2 = wall(two), tn = wall(all);
-    if (t1 > 0 && t2 > 0 && tn > 0) {
+    const double t1 = wall(base + "/threads:1"), t2s = wall(base + "/threads:2/shared/real_time"),
+                 t2 = wall(base + "/threads:2/real_time"),
+                 tn = wall(base + "/threads:all/real_time");
+    if (t1 > 0 && t2s > 0 && t2 > 0 && tn > 0) {
       std::printf(
-          "%s: 1 thread %.3f | 2 threads %.3f = %.2fx (%u split) | %u threads %.3f = "
-          "%.2fx (%u split)\n",
-          base.c_str() + 10, t1, t2, t1 / t2, g_split_ops[{size, 2}], all_threads(), tn, t1 / tn,
-          g_split_ops[{size, all_threads()}]);
+          "%s: 1 thread %.3f | 2 threads shared %.3f = %.2fx (%u split) | 2 threads "
+          "with fallback %.3f = %.2fx | %u threads %.3f = %.2fx\n",
+          base.c_str() + 10, t1, t2s, t1 / t2s, g_split_ops[{size, 2}], t2, t1 / t2, all_threads(),
+          tn, t1 / tn);
     }
   }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");

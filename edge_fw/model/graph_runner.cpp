@@ -1,6 +1,7 @@
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <new>
 #include <string>
 
@@ -94,6 +95,7 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   r.width_ = width;
   r.isa_ = isa;
   r.threads_ = options.threads;
+  r.measured_fallback_ = options.measured_fallback;
   const std::int32_t f = model.downsample;
   const bool pad = model.pad_rule == PadRule::kReplicateToMultiple;
   r.tensors_.resize(model.tensors.size());
@@ -210,8 +212,8 @@ void GraphRunner::plan_split(const RunnerOptions& options) {
   if (options.threads == 1) return;
   bool any = false;
   for (Step& s : steps_) {
-    const std::uint64_t work =
-        s.is_conv ? conv_macs(s.conv.params) : tensors_[s.add.out].shape.elements();
+    const std::uint64_t work = s.is_conv ? conv_macs(s.conv.params)
+                                         : tensors_[s.add.out].shape.elements() * kAddElementWork;
     s.split = work >= options.min_split_work * options.threads;
     any = any || s.split;
   }
@@ -240,16 +242,47 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
                  "image of " + std::to_string(rgb.size()) + " bytes, expected " +
                      size_text(height_, width_) + "x3"};
   }
-  if (pool_) {
-    rgb_ = rgb;
-    pool_->run(&GraphRunner::run_steps_job, this);
-    rgb_ = {};
+  if (!pool_) {
+    run_alone(rgb);
     return tensor(latent_);
   }
+  ran_on_workers_ = choose_workers();
+  const auto t0 = std::chrono::steady_clock::now();
+  if (ran_on_workers_) {
+    run_on_workers(rgb);
+  } else {
+    run_alone(rgb);
+  }
+  if (measured_fallback_) {
+    const double ns =
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
+    double& mean = frame_ns_[ran_on_workers_ ? 1 : 0];
+    mean = mean == 0.0 ? ns : mean + (ns - mean) / 8;  // about the last 8 frames of this mode
+    ++frames_;
+  }
+  return tensor(latent_);
+}
+
+// The measured fallback: frames 0..7 alternate the two modes; afterwards the faster runs, and
+// every 32nd frame the other one, so a change of load is seen within ~32 frames at a cost of
+// 1/32 of the difference.
+bool GraphRunner::choose_workers() const noexcept {
+  if (!measured_fallback_) return true;
+  if (frames_ < 8) return frames_ % 2 == 0;
+  const bool workers_faster = frame_ns_[1] < frame_ns_[0];
+  return frames_ % 32 == 0 ? !workers_faster : workers_faster;
+}
+
+void GraphRunner::run_alone(std::span<const std::uint8_t> rgb) noexcept {
   const TensorShape in = tensors_[0].shape;
   preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
   for (const Step& s : steps_) run_step(s);
-  return tensor(latent_);
+}
+
+void GraphRunner::run_on_workers(std::span<const std::uint8_t> rgb) noexcept {
+  rgb_ = rgb;
+  pool_->run(&GraphRunner::run_steps_job, this);
+  rgb_ = {};
 }
 
 // One op, whole, on the calling thread.

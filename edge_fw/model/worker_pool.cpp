@@ -12,11 +12,13 @@ inline void cpu_relax() noexcept {
 #endif
 }
 
-// Returns once `word` differs from `old` (acquire). Spins ~2^11 pauses (≈ 10–60 µs, the gap
-// between barriers of a small conv), then yields 64 times (a loaded machine: let the worker we
-// wait for run), then sleeps in std::atomic::wait (futex).
+// Returns once `word` differs from `old` (acquire). Spins 256 pauses (≈ 5 µs on x86: the skew
+// of a balanced split at a barrier), then yields up to 64 times (free on an idle core, ≈ 1 µs
+// each; on a busy one it lets the worker we wait for run), then sleeps in std::atomic::wait
+// (futex). Longer spins lost on a shared 2-core host (bench_edge_encoder, 2^11 or 2^13 pauses:
+// 2-4x slower than 2^8 there), where the measured fallback then runs one thread anyway.
 void wait_while_equal(const std::atomic<std::uint32_t>& word, std::uint32_t old) noexcept {
-  constexpr int kSpins = 1 << 11, kYields = 64;
+  constexpr int kSpins = 256, kYields = 64;
   for (int i = 0; i < kSpins; ++i) {
     if (word.load(std::memory_order_acquire) != old) return;
     cpu_relax();

@@ -97,7 +97,8 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
 }
 
 // The same with 3 worker threads, every op split: the pool is made at create(); a frame wakes
-// it and waits on barriers, which allocate nothing.
+// it and waits on barriers, which allocate nothing; nor does the measured fallback, whose first
+// frames alternate the workers and the calling thread.
 TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
   Result<model::ModelFile> r = model::load_model(bytes);
@@ -110,8 +111,13 @@ TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
   ASSERT_EQ(enc->split_ops(), r->ops.size());
   ASSERT_TRUE(enc->run(rgb));  // warm-up
   const std::size_t before = g_allocations.load();
-  for (int frame = 0; frame < 3; ++frame) ASSERT_TRUE(enc->run(rgb));
+  int on_workers = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    ASSERT_TRUE(enc->run(rgb));
+    on_workers += enc->ran_on_workers() ? 1 : 0;
+  }
   EXPECT_EQ(g_allocations.load() - before, 0u);
+  EXPECT_EQ(on_workers, 2);
 }
 
 // Given a runner for 29×37, a frame one byte short is refused with its size, and the previous

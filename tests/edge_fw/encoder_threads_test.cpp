@@ -53,8 +53,11 @@ void expect_threads_match_one_thread(const model::ModelFile& m, const std::vecto
       for (const std::uint64_t min_split : {std::uint64_t{0}, model::kDefaultMinSplitWork}) {
         for (const std::uint32_t n : {2u, 3u, 5u}) {
           SCOPED_TRACE(std::to_string(n) + " threads, split " + std::to_string(min_split));
-          auto many = model::GraphRunner::create(
-              m, s.h, s.w, isa, {.plan = keep_all, .threads = n, .min_split_work = min_split});
+          auto many = model::GraphRunner::create(m, s.h, s.w, isa,
+                                                 {.plan = keep_all,
+                                                  .threads = n,
+                                                  .min_split_work = min_split,
+                                                  .measured_fallback = false});
           ASSERT_TRUE(many) << many.error().describe();
           EXPECT_EQ(many->threads(), n);
           if (min_split == 0) {
@@ -110,8 +113,9 @@ TEST(EncoderThreads, ThreadCountOutsideRange_IsRefused) {
 TEST(EncoderThreads, MovedRunner_StillRuns) {
   const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
   auto one = model::GraphRunner::create(m, 29, 37, kernels::best_isa());
-  auto many = model::GraphRunner::create(m, 29, 37, kernels::best_isa(),
-                                         {.threads = 3, .min_split_work = 0});
+  auto many =
+      model::GraphRunner::create(m, 29, 37, kernels::best_isa(),
+                                 {.threads = 3, .min_split_work = 0, .measured_fallback = false});
   ASSERT_TRUE(one && many);
   model::GraphRunner moved = std::move(*many);
   ASSERT_EQ(moved.split_ops(), m.ops.size());
@@ -123,18 +127,41 @@ TEST(EncoderThreads, MovedRunner_StillRuns) {
 }
 
 // Given the default split, a frame too small for any op to pay for a barrier runs on the
-// calling thread alone (no op split), and a 320×240 frame shares its large ops but keeps the
-// smallest (the latent conv: 20×15×... ) on worker 0.
+// calling thread alone (no op split); a 320×240 frame on 2 workers shares every op, on 8 all
+// but the 1×1 latent conv (4.9 M MACs, 0.6 M per worker).
 TEST(EncoderThreads, DefaultSplit_FallsBackToOneThreadForSmallOps) {
   const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
   const auto tiny = model::GraphRunner::create(m, 29, 37, kernels::best_isa(), {.threads = 2});
   ASSERT_TRUE(tiny);
   EXPECT_EQ(tiny->threads(), 2u);
   EXPECT_EQ(tiny->split_ops(), 0u);
-  const auto qvga = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = 2});
-  ASSERT_TRUE(qvga);
-  EXPECT_GT(qvga->split_ops(), 0u);
-  EXPECT_LT(qvga->split_ops(), m.ops.size());
+  const auto two = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = 2});
+  ASSERT_TRUE(two);
+  EXPECT_EQ(two->split_ops(), m.ops.size());
+  const auto eight = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = 8});
+  ASSERT_TRUE(eight);
+  EXPECT_EQ(eight->split_ops(), m.ops.size() - 1);
+}
+
+// Given the measured fallback, the first 8 frames alternate workers and the calling thread alone
+// (frame 0 on the workers), and every frame, in either mode, equals the one-thread output.
+TEST(EncoderThreads, MeasuredFallback_TriesBothModes_SameOutput) {
+  const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
+  auto one = model::GraphRunner::create(m, 29, 37, kernels::best_isa());
+  auto many = model::GraphRunner::create(m, 29, 37, kernels::best_isa(),
+                                         {.threads = 2, .min_split_work = 0});
+  ASSERT_TRUE(one && many);
+  for (std::uint32_t frame = 0; frame < 12; ++frame) {
+    const auto rgb = random_rgb(29, 37, 500 + frame);
+    const auto a = one->run(rgb);
+    const auto b = many->run(rgb);
+    ASSERT_TRUE(a && b);
+    EXPECT_TRUE(std::equal(a->begin(), a->end(), b->begin(), b->end())) << "frame " << frame;
+    if (frame < 8) {
+      EXPECT_EQ(many->ran_on_workers(), frame % 2 == 0) << "frame " << frame;
+    }
+  }
+  EXPECT_FALSE(one->ran_on_workers());
 }
 
 struct PoolProbe {

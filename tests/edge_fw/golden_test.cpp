@@ -93,7 +93,10 @@ TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
     for (const kernels::Isa isa : kernels::supported_isas()) {
       // The default split (large ops shared, small ones on worker 0) and every op split.
       const model::RunnerOptions variants[] = {
-          {.threads = 1}, {.threads = 2}, {.threads = 3}, {.threads = 3, .min_split_work = 0}};
+          {.threads = 1},
+          {.threads = 2},
+          {.threads = 3},
+          {.threads = 3, .min_split_work = 0, .measured_fallback = false}};
       for (const model::RunnerOptions& options : variants) {
         const std::string what = std::string(kernels::isa_name(isa)) + ", " +
                                  std::to_string(options.threads) + " threads, split " +

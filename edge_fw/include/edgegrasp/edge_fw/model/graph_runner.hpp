@@ -30,9 +30,14 @@ struct TensorShape {
 // every tensor its own block (so tensor() shows all of them after a run).
 enum class ArenaPlan : std::uint8_t { kReuse, kKeepAll };
 
-// Below this many multiply-accumulates (a CONV; an ADD counts one per element) per worker, an op
-// runs on the calling thread alone: splitting it would cost more in barriers than it saves.
-inline constexpr std::uint64_t kDefaultMinSplitWork = 1u << 19;
+// An op's work in multiply-accumulate equivalents: a CONV's MACs; an ADD counts kAddElementWork
+// per element (bench_edge_encoder's per-layer table, AVX-512 VNNI: an ADD of 76 800 elements
+// 0.059 ms, a 3×3 conv of 44.2 M MACs 0.110 ms, so one element ≈ 300 MACs).
+inline constexpr std::uint64_t kAddElementWork = 256;
+// Below this much work per worker an op runs on the calling thread alone: splitting it would
+// cost more in barriers (≈ 1 µs spinning, 5–50 µs if a worker has to be woken) than it saves
+// (2^20 MACs ≈ 2.6 µs at 400 GMAC/s on VNNI, ≈ 100 µs on a Cortex-A53).
+inline constexpr std::uint64_t kDefaultMinSplitWork = 1u << 20;
 
 struct RunnerOptions {
   ArenaPlan plan = ArenaPlan::kReuse;
@@ -41,6 +46,10 @@ struct RunnerOptions {
   // An op is split across the workers only if each gets at least this much work (0: split every
   // op, as the tests do to cover idle workers). No op split: the pool is never woken.
   std::uint64_t min_split_work = kDefaultMinSplitWork;
+  // Time frames run on the workers and on the calling thread alone and run the faster, so more
+  // threads never run slower than one (a loaded or oversubscribed machine, where the workers
+  // wait for each other's time slices). false: every frame runs on the workers (the tests).
+  bool measured_fallback = true;
 };
 
 class GraphRunner {
@@ -77,6 +86,8 @@ class GraphRunner {
   std::uint32_t threads() const noexcept { return threads_; }
   // How many ops are split across the workers (0 with one thread, or when no op is big enough).
   std::uint32_t split_ops() const noexcept;
+  // Whether the last run() used the workers (false: one thread, or the measured fallback).
+  bool ran_on_workers() const noexcept { return ran_on_workers_; }
   std::size_t arena_bytes() const noexcept { return arena_size_; }
   std::size_t packed_weight_bytes() const noexcept { return packed_size_; }
   std::size_t scratch_bytes() const noexcept { return scratch_size_; }
@@ -121,6 +132,9 @@ class GraphRunner {
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
   std::span<std::byte> scratch() noexcept;
   void run_step(const Step& s) noexcept;
+  void run_alone(std::span<const std::uint8_t> rgb) noexcept;
+  void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
+  bool choose_workers() const noexcept;
   void run_steps(std::uint32_t worker, std::uint32_t workers) noexcept;
   static void run_steps_job(void* self, std::uint32_t worker) noexcept;
 
@@ -138,6 +152,12 @@ class GraphRunner {
   std::uint32_t threads_ = 1;
   std::span<const std::uint8_t> rgb_;  // the frame run() is working on (read by the workers)
   std::unique_ptr<WorkerPool, PoolDelete> pool_;  // null when threads = 1 or no op is split
+  // The measured fallback: mean frame time (ns, moving average) alone [0] and on the workers
+  // [1], and the frames run so far.
+  bool measured_fallback_ = false;
+  bool ran_on_workers_ = false;
+  double frame_ns_[2] = {0.0, 0.0};
+  std::uint64_t frames_ = 0;
 };
 
 }  // namespace edgegrasp::edge_fw::model

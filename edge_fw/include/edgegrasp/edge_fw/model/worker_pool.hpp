@@ -4,10 +4,10 @@
 // done. The calling thread is worker 0, so a pool of size n starts n − 1 threads. Nothing is
 // allocated and no thread is created after the constructor.
 //
-// Waiting spins first, then sleeps: a frame has ~2 barriers per conv, each a few microseconds
-// apart, and a futex sleep/wake costs 5–50 µs, more than a small conv's share of work; a worker
-// that misses the spin window yields, then sleeps (std::atomic::wait), so an idle pool takes no
-// CPU.
+// Waiting spins first, then sleeps: a frame has ~2 barriers per conv, each tens of microseconds
+// apart, and a futex sleep/wake costs 5–50 µs, as much as a small conv's share of work; a worker
+// that misses the short spin window yields, then sleeps (std::atomic::wait), so an idle pool
+// takes no CPU.
 
 #include <atomic>
 #include <cstdint>
