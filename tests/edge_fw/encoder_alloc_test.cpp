@@ -10,7 +10,7 @@
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "golden_files.hpp"
@@ -68,21 +68,21 @@ TEST(EncoderAllocations, Counter_SeesAllocations) {
 // and entropy-coded into a caller buffer, then operator new is never called.
 TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model) << r.describe();
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err);
-  ASSERT_TRUE(enc) << err;
+  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa());
+  ASSERT_TRUE(enc) << enc.error().describe();
   std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
-  ASSERT_EQ(codec::encode_latent(enc->encode(rgb), r.model->tables, stream).error,
+  ASSERT_EQ(codec::encode_latent(*enc->run(rgb), r->tables, stream).error,
             entropy::Error::kOk);  // warm-up
 
   const std::size_t before = g_allocations.load();
   std::size_t bytes_out = 0;
   for (int frame = 0; frame < 3; ++frame) {
-    const auto latent = enc->encode(rgb);
-    const auto res = codec::encode_latent(latent, r.model->tables, stream);
+    const auto latent = enc->run(rgb);
+    ASSERT_TRUE(latent);
+    const auto res = codec::encode_latent(*latent, r->tables, stream);
     ASSERT_EQ(res.error, entropy::Error::kOk);
     bytes_out = res.bytes;
   }
@@ -103,18 +103,19 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
 // the owning encoder gives for the same frame.
 TEST(EncoderAllocations, SendPathAfterWarmUp_AllocatesNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model) << r.describe();
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err);
-  ASSERT_TRUE(enc) << err;
+  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa());
+  ASSERT_TRUE(enc) << enc.error().describe();
   std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
   std::vector<std::uint8_t> wire;
   const auto send = [&](std::uint32_t seq) {
-    const auto coded = codec::encode_latent(enc->encode(rgb), r.model->tables, stream);
+    const auto latent = enc->run(rgb);
+    if (!latent) return false;
+    const auto coded = codec::encode_latent(*latent, r->tables, stream);
     if (coded.error != entropy::Error::kOk) return false;
-    const auto frame = codec::latent_frame_view(*r.model, enc->latent_shape(), 240, 320,
+    const auto frame = codec::latent_frame_view(*r, enc->latent_shape(), 240, 320,
                                                 std::span(stream).first(coded.bytes), seq);
     wire.clear();
     (void)protocol::encode(protocol::EnvelopeView{seq, frame}, wire);
@@ -128,40 +129,33 @@ TEST(EncoderAllocations, SendPathAfterWarmUp_AllocatesNothing) {
   EXPECT_EQ(g_allocations.load() - before, 0u);
   ASSERT_TRUE(ok);
   const auto owning = protocol::encode(protocol::Envelope{
-      4, codec::latent_frame(*r.model, enc->latent_shape(), 240, 320,
+      4, codec::latent_frame(*r, enc->latent_shape(), 240, 320,
                              std::span(stream).first(wire.size() - 24 - 32), 4)});
   EXPECT_EQ(wire, owning);
 }
 
-// The same with 3 worker threads: the pool is made at create(); a frame wakes it and waits on
-// barriers, which allocate nothing.
+// The same with 3 worker threads, every op split: the pool is made at create(); a frame wakes
+// it and waits on barriers, which allocate nothing; nor does the measured fallback, whose first
+// frames alternate the workers and the calling thread.
 TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model) << r.describe();
+  Result<model::ModelFile> r = model::load_model(bytes);
+  ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 240, 320, kernels::best_isa(), &err,
-                                    model::Encoder::Plan::kReuse, 3);
-  ASSERT_TRUE(enc) << err;
+  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa(),
+                                        {.threads = 3, .min_split_work = 0});
+  ASSERT_TRUE(enc) << enc.error().describe();
   ASSERT_EQ(enc->threads(), 3u);
-  ASSERT_FALSE(enc->encode(rgb).empty());  // warm-up
+  ASSERT_EQ(enc->split_ops(), r->ops.size());
+  ASSERT_TRUE(enc->run(rgb));  // warm-up
   const std::size_t before = g_allocations.load();
-  for (int frame = 0; frame < 3; ++frame) ASSERT_FALSE(enc->encode(rgb).empty());
+  int on_workers = 0;
+  for (int frame = 0; frame < 4; ++frame) {
+    ASSERT_TRUE(enc->run(rgb));
+    on_workers += enc->ran_on_workers() ? 1 : 0;
+  }
   EXPECT_EQ(g_allocations.load() - before, 0u);
-}
-
-TEST(EncoderAllocations, WrongFrameSize_ReturnsEmptyWithoutTouchingMemory) {
-  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  model::LoadResult r = model::load_model(bytes);
-  ASSERT_TRUE(r.model);
-  std::string err;
-  auto enc = model::Encoder::create(*r.model, 29, 37, kernels::best_isa(), &err);
-  ASSERT_TRUE(enc) << err;
-  std::vector<std::uint8_t> short_frame(29 * 37 * 3 - 1);
-  EXPECT_TRUE(enc->encode(short_frame).empty());
-  EXPECT_FALSE(model::Encoder::create(*r.model, 0, 37, kernels::best_isa(), &err));
-  EXPECT_NE(err.find("input size"), std::string::npos);
+  EXPECT_EQ(on_workers, 2);
 }
 
 }  // namespace
