@@ -29,16 +29,21 @@ for name, backbone, width in (("resnet18_w0.25", "resnet18", 0.25), ("resnet18_w
 PYEOF
 run() {  # run DETECTOR_DIR -> frames/s (median of 3 repetitions)
   EDGEGRASP_BENCH_DETECTOR=$1 "$BENCH" --benchmark_filter='BM_DecodeDetect_Torch/1/' \
-    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true --benchmark_format=json \
-    2>/dev/null | $PY -c 'import json, sys
-print(next(b["items_per_second"] for b in json.load(sys.stdin)["benchmarks"]
-           if b.get("aggregate_name") == "median"))'
+    --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
+    --benchmark_out="$WORK/bench.json" --benchmark_out_format=json >/dev/null 2>&1
+  $PY -c 'import json, sys
+print(next(b["items_per_second"] for b in json.load(open(sys.argv[1]))["benchmarks"]
+           if b.get("aggregate_name") == "median"))' "$WORK/bench.json"
 }
 declare -A fps
 fps[shipped]=$(run models/detector)
 for name in resnet18_w0.25 resnet18_w0.5 resnet18_w1.0 resnet50; do
+  # The exporter writes the TorchScript graphs first, then checks the ONNX ones with OpenCV DNN,
+  # which refuses an untrained graph (a leading Identity node); LibTorch needs only the former.
   $PY -m training.detector.export --checkpoint "$WORK/$name.pt" --out "$WORK/$name" \
-    --golden "$WORK/${name}_golden" >/dev/null
+    --golden "$WORK/${name}_golden" >"$WORK/$name.export.log" 2>&1 || true
+  [ -s "$WORK/$name/backbone_rpn.pt" ] && [ -s "$WORK/$name/roi_head.pt" ] ||
+    { echo "capacity: export of $name failed: $WORK/$name.export.log" >&2; exit 1; }
   fps[$name]=$(run "$WORK/$name")
 done
 echo
@@ -46,6 +51,7 @@ echo "decode + detect, 320x240, batch 1, LibTorch, $(nproc) cores (median of 3):
 for name in shipped resnet18_w0.25 resnet18_w0.5 resnet18_w1.0 resnet50; do
   $PY -c 'import sys
 n, f, b = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
-print(f"{n:<16} {f:7.2f} frames/s  {f / b:5.2f}x shipped  target 27: {\"met\" if f >= 27 else \"missed\"}")' \
+verdict = "met" if f >= 27 else "missed"
+print(f"{n:<16} {f:7.2f} frames/s  {f / b:5.2f}x shipped  target 27: {verdict}")' \
     "$name" "${fps[$name]}" "${fps[shipped]}"
 done
