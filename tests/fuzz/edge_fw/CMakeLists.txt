@@ -11,3 +11,8 @@ if(OpenSSL_FOUND)
   target_link_libraries(fuzz_model_loader PRIVATE OpenSSL::Crypto)
   target_compile_definitions(fuzz_model_loader PRIVATE EDGEGRASP_FUZZ_HAVE_OPENSSL=1)
 endif()
+
+# The indexed decoder (codec v2): the input chooses the tables, the table index of every value and
+# the stream.
+edgegrasp_add_fuzzer(fuzz_rans_indexed_decoder SOURCES fuzz_rans_indexed_decoder.cpp
+                     LIBS edgegrasp::entropy)
