@@ -1,9 +1,10 @@
 edgegrasp_add_test(edge_fw_requantize_test SOURCES requantize_test.cpp
-                   LIBS edgegrasp::edge_fw_kernels)
+                   LIBS edgegrasp::edge_fw_kernels edgegrasp::test_support)
 edgegrasp_add_test(edge_fw_reference_kernels_test SOURCES reference_conv2d_test.cpp
-                   reference_add_test.cpp LIBS edgegrasp::edge_fw_kernels)
+                   reference_add_test.cpp
+                   LIBS edgegrasp::edge_fw_kernels edgegrasp::test_support)
 edgegrasp_add_test(edge_fw_optimized_conv2d_test SOURCES optimized_conv2d_test.cpp
-                   LIBS edgegrasp::edge_fw_kernels)
+                   LIBS edgegrasp::edge_fw_kernels edgegrasp::test_support)
 # The armhf toolchain targets -mfpu=neon-vfpv4, so GCC contracts a*b+c in float test code into
 # VFMA, which a Cortex-A9 (VFPv3) lacks: SIGILL under QEMU_CPU=cortex-a9. The kernels are integer;
 # only this test's float checks need it. (Reported to the toolchain's owner.)
@@ -37,7 +38,7 @@ add_test(NAME EncodeTool.GoldenRawImage_WritesTheGoldenBitstream
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/encode_tool_test.cmake)
 set_tests_properties(EncodeTool.GoldenRawImage_WritesTheGoldenBitstream PROPERTIES TIMEOUT 300)
 edgegrasp_add_test(edge_fw_optimized_add_test SOURCES optimized_add_test.cpp
-                   LIBS edgegrasp::edge_fw_kernels)
+                   LIBS edgegrasp::edge_fw_kernels edgegrasp::test_support)
 add_subdirectory(offload)
 add_subdirectory(calib)
 add_subdirectory(app)

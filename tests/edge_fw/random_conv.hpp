@@ -3,24 +3,14 @@
 
 #include <algorithm>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "edgegrasp/edge_fw/kernels/conv2d_params.hpp"
+#include "edgegrasp/test_support/rng.hpp"
 
 namespace edgegrasp::edge_fw::test {
 
-struct Rng {
-  using result_type = std::uint32_t;
-  explicit Rng(std::uint32_t seed) : engine(seed) {}
-  static constexpr result_type min() { return 0; }
-  static constexpr result_type max() { return 0xFFFFFFFFu; }
-  result_type operator()() { return static_cast<result_type>(engine()); }
-  std::int32_t range(std::int32_t lo, std::int32_t hi) {  // inclusive
-    return lo + static_cast<std::int32_t>((*this)() % static_cast<std::uint32_t>(hi - lo + 1));
-  }
-  std::mt19937 engine;
-};
+using Rng = test_support::Rng;
 
 struct ConvProblem {
   kernels::Conv2dParams p;

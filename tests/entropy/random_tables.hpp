@@ -8,18 +8,11 @@
 #include <vector>
 
 #include "edgegrasp/entropy/coding_tables.hpp"
+#include "edgegrasp/test_support/rng.hpp"
 
 namespace edgegrasp::entropy::test {
 
-// mt19937 whose draws are uint32_t (its result_type is unsigned long, which -Wconversion flags).
-struct Rng {
-  using result_type = std::uint32_t;
-  explicit Rng(std::uint32_t seed) : engine(seed) {}
-  static constexpr result_type min() { return 0; }
-  static constexpr result_type max() { return 0xFFFFFFFFu; }
-  result_type operator()() { return static_cast<result_type>(engine()); }
-  std::mt19937 engine;
-};
+using Rng = test_support::Rng;
 
 struct OwnedTable {
   std::int32_t min_value = 0;

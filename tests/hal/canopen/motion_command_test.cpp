@@ -7,7 +7,7 @@
 #include <string>
 
 #include "edgegrasp/hal/canopen/protocol.hpp"
-#include "edgegrasp/hal/sim/memory_can_bus.hpp"
+#include "edgegrasp/test_support/sdo_bus_fixture.hpp"
 
 namespace edgegrasp::hal::canopen {
 namespace {
@@ -22,27 +22,12 @@ constexpr uint16_t kAcked = kEnabled | cia402::kSwSetpointAck;
 constexpr uint16_t kReached = kEnabled | cia402::kSwTargetReached;
 constexpr uint16_t kHeld = kReached | cia402::kSwObjectHeld;
 
-class MotionCommandTest : public ::testing::Test {
+// The bus, the client for node 0x0A and sent()/reply(): tests/support.
+class MotionCommandTest : public test_support::SdoBusFixture {
  protected:
-  VirtualClock clock;
-  sim::MemoryCanNetwork net{clock};
-  std::unique_ptr<sim::MemoryCanPort> master = net.attach();
-  std::unique_ptr<sim::MemoryCanPort> node = net.attach();
-  Transmitter tx{*master};
-  SdoClient sdo{tx, 0x0A, 100ms};
   MotionCommand motion{sdo, 500ms};
 
   void SetUp() override { motion.reset(10000); }
-  std::string sent() {
-    CanFrame f;
-    if (node->receive(f) != CanResult::kOk) return "<none>";
-    return to_string(f);
-  }
-  void reply(const char* text) {
-    ASSERT_EQ(node->send(*parse_can_frame(text)), CanResult::kOk);
-    CanFrame f;
-    while (master->receive(f) == CanResult::kOk) sdo.on_frame(f);
-  }
 };
 
 TEST_F(MotionCommandTest, Open_HandshakeToIdle) {

@@ -5,33 +5,15 @@
 #include <string>
 
 #include "edgegrasp/hal/canopen/protocol.hpp"
-#include "edgegrasp/hal/sim/memory_can_bus.hpp"
+#include "edgegrasp/test_support/sdo_bus_fixture.hpp"
 
 namespace edgegrasp::hal::canopen {
 namespace {
 
 using namespace std::chrono_literals;
 
-class SdoClientTest : public ::testing::Test {
- protected:
-  VirtualClock clock;
-  sim::MemoryCanNetwork net{clock};
-  std::unique_ptr<sim::MemoryCanPort> master = net.attach();
-  std::unique_ptr<sim::MemoryCanPort> node = net.attach();
-  Transmitter tx{*master};
-  SdoClient sdo{tx, 0x0A, 100ms};
-
-  std::string sent() {
-    CanFrame f;
-    if (node->receive(f) != CanResult::kOk) return "<none>";
-    return to_string(f);
-  }
-  void reply(const char* text) {
-    ASSERT_EQ(node->send(*parse_can_frame(text)), CanResult::kOk);
-    CanFrame f;
-    while (master->receive(f) == CanResult::kOk) sdo.on_frame(f);
-  }
-};
+// The bus, the client for node 0x0A and sent()/reply(): tests/support.
+class SdoClientTest : public test_support::SdoBusFixture {};
 
 TEST_F(SdoClientTest, Download_SizesGiveCommandBytes) {
   ASSERT_EQ(sdo.download(0x1017, 0, 100, 2, clock.now()), Error::kNone);
