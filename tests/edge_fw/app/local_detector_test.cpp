@@ -10,9 +10,9 @@
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/detect/rect_metric.hpp"
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
-#include "edgegrasp/sim/scene.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/two_stage_detector.hpp"
+#include "edgegrasp/sim/scene.hpp"
 
 namespace fs = std::filesystem;
 namespace app = edgegrasp::edge_fw::app;
