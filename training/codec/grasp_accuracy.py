@@ -18,24 +18,18 @@ import argparse
 import json
 import os
 import pathlib
-import re
 import shutil
-import subprocess
 import tempfile
 
 import cv2
 import numpy as np
 import torch
 
-from training.common.binaries import find_binary
+from training.common import eval_grasps
 from training.common.report import write_report
 
 from . import baselines, pipeline
 from .model_file import read_model
-
-def find_eval_binary() -> str:
-    return find_binary("edgegrasp-eval-grasps", "EDGEGRASP_EVAL_GRASPS")
-
 
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:
     files = sorted(folder.rglob("pcd*r.png"))[:limit]  # rendered sets are chunked
@@ -58,21 +52,13 @@ def write_rgb(path: pathlib.Path, rgb: np.ndarray) -> None:
 
 
 def evaluate_folder(binary: str, folder: pathlib.Path, detector: str) -> dict:
-    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}  # sanitizer builds
-    out = subprocess.run([binary, "--data", str(folder), "--model", detector], check=True,
-                         capture_output=True, text=True, env=env).stdout
-    top1 = re.search(r"image-wise top-1: ([\d.]+) % \((\d+)/(\d+)\)", out)
-    per_obj = re.search(r"per-object: ([\d.]+) % \((\d+)/(\d+)\)", out)
-    if not top1 or not per_obj:
-        raise RuntimeError(f"unexpected evaluator output for {folder}:\n{out}")
-    return {"top1": float(top1.group(1)), "top1_n": f"{top1.group(2)}/{top1.group(3)}",
-            "per_object": float(per_obj.group(1)),
-            "per_object_n": f"{per_obj.group(2)}/{per_obj.group(3)}"}
+    r = eval_grasps.evaluate(binary, folder, detector)
+    return {k: r[k] for k in ("top1", "top1_n", "per_object", "per_object_n")}
 
 
 def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: str, work: pathlib.Path,
         points: list[int] | None = None) -> dict:
-    binary = find_eval_binary()
+    binary = eval_grasps.find_evaluator()
     manifest = json.load(open(os.path.join(models_dir, "manifest.json")))
     ops = [p for p in manifest["operating_points"] if points is None or p["index"] in points]
     loaded = [(p, read_model(open(os.path.join(models_dir, p["encoder"]), "rb").read()),

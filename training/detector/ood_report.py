@@ -16,12 +16,9 @@ Writes results.json and table.md to --out.
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
-import re
-import subprocess
 
-from training.common.binaries import find_binary
+from training.common.eval_grasps import FAILURES, evaluate, find_evaluator
 from training.common.report import write_report
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -40,32 +37,6 @@ SETS = (
     ("test", "generated clutter", "synthetic:synth_test_clutter"),
 )
 
-_PATTERNS = {
-    "images": r"images: (\d+)",
-    "objects": r"objects: (\d+)",
-    "top1": r"image-wise top-1: ([\d.]+) %",
-    "top5": r"image-wise top-5: ([\d.]+) %",
-    "no_grasp": r"images with no grasp: ([\d.]+) %",
-    "per_object": r"per-object: ([\d.]+) %",
-}
-_FAILURES = ("no grasp", "on background", "wrong angle", "size", "wrong position")
-
-
-def parse_output(text: str) -> dict:
-    """The evaluator's summary lines as numbers; raises when one is missing."""
-    row = {}
-    for key, pattern in _PATTERNS.items():
-        m = re.search(pattern, text)
-        if not m:
-            raise RuntimeError(f"evaluator output has no '{key}':\n{text}")
-        row[key] = float(m.group(1))
-    row["failures"] = {}
-    for name in _FAILURES:
-        m = re.search(rf"{name} (\d+) \(", text)
-        row["failures"][name] = int(m.group(1)) if m else 0
-    return row
-
-
 def set_folder(spec: str) -> pathlib.Path:
     kind, name = spec.split(":", 1)
     if kind == "render":
@@ -78,13 +49,6 @@ def set_folder(spec: str) -> pathlib.Path:
         from training.detector import synthetic
         return synthetic.ensure(name)
     return pathlib.Path(name)
-
-
-def evaluate(binary: str, folder: pathlib.Path, model: str) -> dict:
-    env = {k: v for k, v in os.environ.items() if k != "LD_PRELOAD"}
-    out = subprocess.run([binary, "--data", str(folder), "--model", model], check=True,
-                         capture_output=True, text=True, env=env).stdout
-    return parse_output(out)
 
 
 def table_md(res: dict) -> str:
@@ -100,14 +64,14 @@ def table_md(res: dict) -> str:
                          f"({r['top5']:.2f} %)")
         n = int(next(iter(s["results"].values()))["images"])
         lines.append(f"| {s['role']}: {s['label']} ({n}) | " + " | ".join(cells) + " |")
-    lines += ["", "Why the best grasp is wrong (counts of images: " + ", ".join(_FAILURES) + "):", ""]
+    lines += ["", "Why the best grasp is wrong (counts of images: " + ", ".join(FAILURES) + "):", ""]
     for s in res["sets"]:
         if s["role"] != "test":
             continue
         parts = []
         for m in models:
             f = s["results"][m]["failures"]
-            parts.append(f"{m} " + " / ".join(str(f[k]) for k in _FAILURES))
+            parts.append(f"{m} " + " / ".join(str(f[k]) for k in FAILURES))
         lines.append(f"- {s['label']}: " + "; ".join(parts))
     return "\n".join(lines) + "\n"
 
@@ -122,7 +86,7 @@ def main(argv=None) -> int:
     wanted = args.sets.split(",") if args.sets else None
     rows = [s for s in SETS if wanted is None or s[2] in wanted]
     rows += [("test", w, w) for w in wanted or [] if w not in {s[2] for s in SETS}]
-    binary = find_binary("edgegrasp-eval-grasps", "EDGEGRASP_EVAL_GRASPS")
+    binary = find_evaluator()
     res = {"models": models, "sets": []}
     for role, label, spec in rows:
         folder = set_folder(spec)

@@ -3,6 +3,7 @@ line is an error (never a silent zero), the table lists every model on every set
 checkpoint is the best mean validation step whose weights were kept."""
 import pytest
 
+from training.common import eval_grasps
 from training.detector import ood_report
 
 OUTPUT = """images: 196 (single-object 62), objects: 677
@@ -16,7 +17,7 @@ wrong best grasps: 114: no grasp 38 (33.3 %), on background 31 (27.2 %), wrong a
 
 
 def test_parse_output_reads_every_figure():
-    row = ood_report.parse_output(OUTPUT)
+    row = eval_grasps.parse_output(OUTPUT)
     assert row["images"] == 196 and row["objects"] == 677
     assert row["top1"] == pytest.approx(41.84) and row["top5"] == pytest.approx(55.10)
     assert row["no_grasp"] == pytest.approx(19.39) and row["per_object"] == pytest.approx(25.85)
@@ -26,11 +27,11 @@ def test_parse_output_reads_every_figure():
 
 def test_parse_output_refuses_a_missing_line():
     with pytest.raises(RuntimeError, match="per_object"):
-        ood_report.parse_output(OUTPUT.replace("per-object", "per object"))
+        eval_grasps.parse_output(OUTPUT.replace("per-object", "per object"))
 
 
 def test_table_has_a_cell_per_model_and_set():
-    row = ood_report.parse_output(OUTPUT)
+    row = eval_grasps.parse_output(OUTPUT)
     res = {"models": {"a": "A", "b": "B"},
            "sets": [dict(role="validation", label="v", spec="x:v", results={"a": row, "b": row}),
                     dict(role="test", label="t", spec="x:t", results={"a": row, "b": row})]}
