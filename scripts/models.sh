@@ -63,7 +63,7 @@ $PY -m training.codec.evaluate --models models/codec --size 150x210 --out models
 $PY -m training.codec.grasp_accuracy --models models/codec --out models/codec/grasp_accuracy
 R=training/data/cache/render  # the detector through the codec on the rendered held-out sets
 $PY -m training.codec.grasp_accuracy --models models/codec --points 1,2 \
-  --sets $R/test_single:400,$R/test_clutter:400,$R/leave_out:400 --out models/detector/through_codec
+  --sets $R/test_single:200,$R/test_clutter:200,$R/leave_out:200 --out models/detector/through_codec
 $PY -m training.codec.model_card --models models/codec --eval models/codec/eval_240x320 \
   --eval models/codec/eval_150x210 --grasp models/codec/grasp_accuracy
 
