@@ -1,6 +1,7 @@
 // The CONV2D entry points of conv2d.hpp, the same for every kernel family: each looks its Isa up
 // in the family's table (conv2d_variants(), in x86/ or neon/) and runs that row's packer, element
-// type and tile loop. Also the ISA names, the padded row count and the one-shot conv2d().
+// type and tile loop. Also the ISA names, the padded row count, the one-shot conv2d() and the
+// CONV2D + ADD pair (conv2d_add, conv2d_rows_add), whose ADD the tile loop runs per finished row.
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
 
 #include "conv2d_variant.hpp"
@@ -103,8 +104,18 @@ void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> pack
                  std::span<const std::byte> scratch, std::span<std::int8_t> out,
                  std::int32_t out_row_begin, std::int32_t out_row_end) noexcept {
   const Conv2dVariant& v = variant(isa);
-  v.run_rows(p, layout(p, v), packed.data(), scratch.data(), out.data(), out_row_begin,
-             out_row_end);
+  v.run_rows(p, layout(p, v), packed.data(), scratch.data(), out.data(), out_row_begin, out_row_end,
+             nullptr);
+}
+
+void conv2d_rows_add(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                     std::span<const std::byte> scratch, const FusedAdd& add,
+                     std::span<const std::int8_t> other, std::span<std::int8_t> out,
+                     std::int32_t out_row_begin, std::int32_t out_row_end) noexcept {
+  const Conv2dVariant& v = variant(isa);
+  const detail::RowAdd fused{&add.params, other.data(), add.conv_is_in1, isa};
+  v.run_rows(p, layout(p, v), packed.data(), scratch.data(), out.data(), out_row_begin, out_row_end,
+             &fused);
 }
 
 void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
@@ -112,6 +123,14 @@ void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
             std::span<std::byte> scratch) noexcept {
   conv2d_pad(p, isa, in, scratch, 0, conv2d_padded_rows(p));
   conv2d_rows(p, isa, packed, scratch, out, 0, conv2d_out_h(p));
+}
+
+void conv2d_add(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                std::span<const std::int8_t> in, const FusedAdd& add,
+                std::span<const std::int8_t> other, std::span<std::int8_t> out,
+                std::span<std::byte> scratch) noexcept {
+  conv2d_pad(p, isa, in, scratch, 0, conv2d_padded_rows(p));
+  conv2d_rows_add(p, isa, packed, scratch, add, other, out, 0, conv2d_out_h(p));
 }
 
 }  // namespace edgegrasp::edge_fw::kernels

@@ -24,10 +24,10 @@ using PackWeightsFn = void (*)(const Conv2dParams& p, const PackedLayout& l, con
 using PadRowsFn = void (*)(const Conv2dParams& p, const PackedLayout& l,
                            std::span<const std::int8_t> in, std::int32_t input_offset,
                            std::byte* scratch, std::int32_t y_begin, std::int32_t y_end) noexcept;
-// run_tiles for the variant's element type, tile and microkernel.
+// run_tiles for the variant's element type, tile and microkernel; `fused` may be null.
 using RunRowsFn = void (*)(const Conv2dParams& p, const PackedLayout& l, const std::byte* packed,
                            const std::byte* scratch, std::int8_t* out, std::int32_t y_begin,
-                           std::int32_t y_end) noexcept;
+                           std::int32_t y_end, const RowAdd* fused) noexcept;
 
 enum class Pick : std::uint8_t {
   kMayBeBest,  // best_isa() picks the first available row of this kind

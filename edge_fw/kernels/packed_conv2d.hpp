@@ -21,6 +21,7 @@
 #include <cstring>
 #include <span>
 
+#include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d_params.hpp"
 #include "ukernel_args.hpp"
 
@@ -167,14 +168,36 @@ void pad_input(const Conv2dParams& p, const PackedLayout& l, std::span<const std
   }
 }
 
+// The residual ADD fused into the tile loop's epilogue (conv2d_rows_add): once the microkernels
+// have stored an output row, the family's ADD runs over it in place, with the other input's same
+// row, while the row is still in L1. Exact by construction: the row holds the conv's int8 output,
+// requantized as always, and add() is the standalone ADD's kernel, so the result is that of
+// conv2d() then add(); only the ADD's output is ever written.
+struct RowAdd {
+  const AddParams* params;
+  const std::int8_t* other;  // the ADD's other input, the conv output's shape and layout
+  bool conv_is_in1;          // the conv's output is the ADD's x1 (else x2)
+  Isa isa;
+};
+
+inline void add_row(const RowAdd& a, std::int8_t* row, std::size_t offset, std::size_t n) noexcept {
+  const std::span<std::int8_t> conv{row, n};
+  const std::span<const std::int8_t> other{a.other + offset, n};
+  if (a.conv_is_in1) {
+    add(*a.params, a.isa, conv, other, conv);
+  } else {
+    add(*a.params, a.isa, other, conv, conv);
+  }
+}
+
 // The one tile loop: walks output rows [y_begin, y_end) in tiles of MR pixels × NB blocks,
 // calling Microkernel(args, pixels, blocks) directly; pixels ≤ MR and blocks ≤ NB cover the tails.
 // A tile never spans rows, so any split of the rows runs the very same microkernel calls
-// (bit-identical output).
+// (bit-identical output). With `fused` (may be null) each finished row gets the ADD (RowAdd).
 template <typename T, std::int32_t MR, std::int32_t NB, Ukernel<T> Microkernel>
 void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* packed,
                const std::byte* scratch_bytes, std::int8_t* out, std::int32_t y_begin,
-               std::int32_t y_end) noexcept {
+               std::int32_t y_end, const RowAdd* fused) noexcept {
   const T* const scratch = as<T>(scratch_bytes);
   const std::int32_t out_w = conv2d_out_w(p);
   const QuantArrays q = quant_arrays(l, packed);
@@ -207,6 +230,11 @@ void run_tiles(const Conv2dParams& p, const PackedLayout& l, const std::byte* pa
         a.oc_valid = left < blocks * kOcBlock ? left : blocks * kOcBlock;
         Microkernel(a, pixels, blocks);
       }
+    }
+    if (fused != nullptr) {
+      const std::size_t row_elems = sz(out_w) * sz(p.out_ch);
+      const std::size_t offset = sz(out_y) * row_elems;
+      add_row(*fused, out + offset, offset, row_elems);
     }
   }
 }

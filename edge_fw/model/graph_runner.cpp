@@ -58,6 +58,11 @@ std::string size_text(std::int32_t h, std::int32_t w) {
 
 }  // namespace
 
+// A fused step's ADD input that is not the conv's output.
+std::uint32_t GraphRunner::other_input(const Step& s) noexcept {
+  return s.fused_add.conv_is_in1 ? s.add.in2 : s.add.in1;
+}
+
 void GraphRunner::AlignedFree::operator()(std::byte* p) const noexcept {
   ::operator delete[](p, std::align_val_t{kAlign});
 }
@@ -66,10 +71,16 @@ void GraphRunner::PoolDelete::operator()(WorkerPool* p) const noexcept {
   delete p;
 }
 
+std::uint32_t GraphRunner::fused_ops() const noexcept {
+  return static_cast<std::uint32_t>(
+      std::count_if(steps_.begin(), steps_.end(), [](const Step& s) { return s.fused; }));
+}
+
 std::uint32_t GraphRunner::split_ops() const noexcept {
   if (!pool_) return 0;
-  return static_cast<std::uint32_t>(
-      std::count_if(steps_.begin(), steps_.end(), [](const Step& s) { return s.split; }));
+  std::uint32_t ops = 0;
+  for (const Step& s : steps_) ops += s.split ? (s.fused ? 2u : 1u) : 0u;
+  return ops;
 }
 
 GraphRunner::Buffer GraphRunner::allocate(std::size_t bytes) {
@@ -102,8 +113,9 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   r.tensors_[0].shape = {pad ? (height + f - 1) / f * f : height,
                          pad ? (width + f - 1) / f * f : width, 3};
   if (auto refused = r.plan_steps(model)) return std::move(*refused);
+  r.pack_weights(model);  // before fuse_steps: it reads step i as model op i
+  r.fuse_steps(options);
   r.plan_arena(options.plan);
-  r.pack_weights(model);
   r.plan_split(options);
   return r;
 }
@@ -164,7 +176,10 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
   std::vector<std::size_t> last_use(tensors_.size(), 0);
   for (std::size_t i = 0; i < n_ops; ++i) {
     const Step& s = steps_[i];
-    if (s.is_conv) {
+    if (s.fused) {  // its conv.out is no tensor: it gets no block
+      last_use[s.conv.in] = i;
+      last_use[other_input(s)] = i;
+    } else if (s.is_conv) {
       last_use[s.conv.in] = i;
     } else {
       last_use[s.add.in1] = i;
@@ -186,7 +201,7 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
   place(0);
   for (std::size_t i = 0; i < n_ops; ++i) {
     const Step& s = steps_[i];
-    place(s.is_conv ? s.conv.out : s.add.out);
+    place(s.out());
     if (plan == ArenaPlan::kReuse) {
       std::erase_if(live, [i](const Block& b) { return b.last_use <= i; });
     }
@@ -207,13 +222,47 @@ void GraphRunner::pack_weights(const ModelFile& model) {
   }
 }
 
+// A CONV2D and the next op, an ADD, become one fused step when the ADD is the only reader of the
+// conv's output and that output is not the latent. The ADD's other input was written before the
+// conv runs (it is an input of a later op, written by an earlier one: the loader's order).
+void GraphRunner::fuse_steps(const RunnerOptions& options) {
+  if (!options.fuse_conv_add || options.plan != ArenaPlan::kReuse) return;
+  std::vector<std::uint32_t> readers(tensors_.size(), 0);
+  for (const Step& s : steps_) {
+    if (s.is_conv) {
+      ++readers[s.conv.in];
+    } else {
+      ++readers[s.add.in1];
+      ++readers[s.add.in2];
+    }
+  }
+  std::vector<Step> fused;
+  fused.reserve(steps_.size());
+  for (std::size_t i = 0; i < steps_.size(); ++i) {
+    Step s = steps_[i];
+    if (s.is_conv && i + 1 < steps_.size() && !steps_[i + 1].is_conv && s.conv.out != latent_ &&
+        readers[s.conv.out] == 1) {
+      const AddStep& add = steps_[i + 1].add;
+      if ((add.in1 == s.conv.out) != (add.in2 == s.conv.out)) {
+        s.fused = true;
+        s.add = add;
+        s.fused_add = {add.params, add.in1 == s.conv.out};
+        ++i;  // the ADD is part of this step
+      }
+    }
+    fused.push_back(s);
+  }
+  steps_ = std::move(fused);
+}
+
 // Which ops the workers share; the pool exists only if some op is split.
 void GraphRunner::plan_split(const RunnerOptions& options) {
   if (options.threads == 1) return;
   bool any = false;
   for (Step& s : steps_) {
-    const std::uint64_t work = s.is_conv ? conv_macs(s.conv.params)
-                                         : tensors_[s.add.out].shape.elements() * kAddElementWork;
+    const std::uint64_t add_work = tensors_[s.add.out].shape.elements() * kAddElementWork;
+    const std::uint64_t work =
+        s.is_conv ? conv_macs(s.conv.params) + (s.fused ? add_work : 0) : add_work;
     s.split = work >= options.min_split_work * options.threads;
     any = any || s.split;
   }
@@ -287,7 +336,11 @@ void GraphRunner::run_on_workers(std::span<const std::uint8_t> rgb) noexcept {
 
 // One op, whole, on the calling thread.
 void GraphRunner::run_step(const Step& s) noexcept {
-  if (s.is_conv) {
+  if (s.fused) {
+    kernels::conv2d_add(
+        s.conv.params, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
+        tensor(s.conv.in), s.fused_add, tensor(other_input(s)), tensor_mut(s.add.out), scratch());
+  } else if (s.is_conv) {
     kernels::conv2d(s.conv.params, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
                     tensor(s.conv.in), tensor_mut(s.conv.out), scratch());
   } else {
@@ -329,9 +382,17 @@ void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
                           static_cast<std::int32_t>(pad.begin), static_cast<std::int32_t>(pad.end));
       pool_->sync();
       const Range rows = share(kernels::conv2d_out_h(p), w, workers);
-      kernels::conv2d_rows(p, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
-                           scratch(), tensor_mut(s.conv.out), static_cast<std::int32_t>(rows.begin),
-                           static_cast<std::int32_t>(rows.end));
+      const std::span<const std::byte> packed{packed_.get() + s.conv.packed_offset,
+                                              s.conv.packed_size};
+      if (s.fused) {
+        kernels::conv2d_rows_add(p, isa_, packed, scratch(), s.fused_add, tensor(other_input(s)),
+                                 tensor_mut(s.add.out), static_cast<std::int32_t>(rows.begin),
+                                 static_cast<std::int32_t>(rows.end));
+      } else {
+        kernels::conv2d_rows(p, isa_, packed, scratch(), tensor_mut(s.conv.out),
+                             static_cast<std::int32_t>(rows.begin),
+                             static_cast<std::int32_t>(rows.end));
+      }
     } else {
       // Element ranges in whole 64-byte lines, so no two workers write one cache line.
       const std::size_t n = tensors_[s.add.out].shape.elements();

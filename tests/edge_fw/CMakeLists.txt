@@ -44,3 +44,5 @@ edgegrasp_add_test(edge_fw_optimized_add_test SOURCES optimized_add_test.cpp
 add_subdirectory(offload)
 add_subdirectory(calib)
 add_subdirectory(app)
+edgegrasp_add_test(edge_fw_fused_conv_add_test SOURCES fused_conv_add_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)

@@ -1,6 +1,7 @@
 #pragma once
 // The optimized residual ADD: same results as reference::add, bit for bit. No scratch, no
-// packing; `isa` as for conv2d (any Isa of this target's family works).
+// packing; `isa` as for conv2d (any Isa of this target's family works). out may alias either
+// input exactly (in place, as conv2d_rows_add uses it), not partially.
 
 #include <cstdint>
 #include <span>

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "edgegrasp/edge_fw/kernels/add_params.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d_params.hpp"
 #include "edgegrasp/edge_fw/kernels/kernel_config.hpp"
 
@@ -45,5 +46,24 @@ void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
 void conv2d_rows(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
                  std::span<const std::byte> scratch, std::span<std::int8_t> out,
                  std::int32_t out_row_begin, std::int32_t out_row_end) noexcept;
+
+// A CONV2D whose output only a residual ADD reads, run as one step: out = ADD(conv(in), other)
+// when conv_is_in1, else ADD(other, conv(in)), bit-identical to conv2d() then add() (the tile loop
+// applies add() to each output row as soon as it is stored, in cache), and the conv's own output
+// tensor is never written. `other` and `out` have conv2d_out_elements(p) elements and must not
+// overlap each other, `in` or scratch; add_is_valid(params). The two-phase form as above:
+// conv2d_pad, then conv2d_rows_add on disjoint row ranges.
+struct FusedAdd {
+  AddParams params;
+  bool conv_is_in1 = true;
+};
+void conv2d_add(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                std::span<const std::int8_t> in, const FusedAdd& add,
+                std::span<const std::int8_t> other, std::span<std::int8_t> out,
+                std::span<std::byte> scratch) noexcept;
+void conv2d_rows_add(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
+                     std::span<const std::byte> scratch, const FusedAdd& add,
+                     std::span<const std::int8_t> other, std::span<std::int8_t> out,
+                     std::int32_t out_row_begin, std::int32_t out_row_end) noexcept;
 
 }  // namespace edgegrasp::edge_fw::kernels

@@ -50,6 +50,10 @@ struct RunnerOptions {
   // threads never run slower than one (a loaded or oversubscribed machine, where the workers
   // wait for each other's time slices). false: every frame runs on the workers (the tests).
   bool measured_fallback = true;
+  // With ArenaPlan::kReuse: run a CONV2D whose output only the next op, an ADD, reads (and that
+  // is not the latent) as one step with that ADD (kernels::conv2d_add): the conv's tensor is then
+  // never written. Bit-identical either way. kKeepAll never fuses (every tensor must show).
+  bool fuse_conv_add = true;
 };
 
 class GraphRunner {
@@ -65,6 +69,7 @@ class GraphRunner {
   // barrier between phases. Workers need no scratch of their own: they fill disjoint rows of the
   // one padded input, and the kernels keep their accumulators in registers. Every thread count and
   // split gives bit-identical output.
+  // The CONV2D + ADD pairs are fused here too (RunnerOptions::fuse_conv_add), before the arena.
   static Result<GraphRunner> create(const ModelFile& model, std::int32_t height, std::int32_t width,
                                     kernels::Isa isa, const RunnerOptions& options = {});
 
@@ -84,8 +89,11 @@ class GraphRunner {
 
   kernels::Isa isa() const noexcept { return isa_; }
   std::uint32_t threads() const noexcept { return threads_; }
-  // How many ops are split across the workers (0 with one thread, or when no op is big enough).
+  // How many ops are split across the workers (0 with one thread, or when no op is big enough);
+  // a fused CONV2D + ADD counts as its two ops.
   std::uint32_t split_ops() const noexcept;
+  // How many CONV2D + ADD pairs run fused (RunnerOptions::fuse_conv_add).
+  std::uint32_t fused_ops() const noexcept;
   // Whether the last run() used the workers (false: one thread, or the measured fallback).
   bool ran_on_workers() const noexcept { return ran_on_workers_; }
   std::size_t arena_bytes() const noexcept { return arena_size_; }
@@ -118,19 +126,24 @@ class GraphRunner {
   };
   struct Step {
     bool is_conv;
+    bool fused;  // a conv followed by `add` (one of whose inputs is conv.out, never written)
     bool split;  // shared by the workers (else worker 0 runs it whole)
     ConvStep conv;
     AddStep add;
+    kernels::FusedAdd fused_add;  // when fused: add.params and which input conv.out is
+    std::uint32_t out() const noexcept { return is_conv && !fused ? conv.out : add.out; }
   };
 
   GraphRunner() = default;
   std::optional<Error> plan_steps(const ModelFile& model);
   void plan_arena(ArenaPlan plan);
   void pack_weights(const ModelFile& model);
+  void fuse_steps(const RunnerOptions& options);
   void plan_split(const RunnerOptions& options);
 
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
   std::span<std::byte> scratch() noexcept;
+  static std::uint32_t other_input(const Step& s) noexcept;
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
