@@ -28,9 +28,11 @@ target_link_libraries(edgegrasp_edge_fw_kernels PRIVATE edgegrasp::warnings)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   target_sources(edgegrasp_edge_fw_kernels PRIVATE
     kernels/x86/conv2d.cpp kernels/x86/conv2d_avx2.cpp kernels/x86/conv2d_avx512vnni.cpp
-    kernels/x86/add.cpp kernels/x86/add_avx2.cpp)
+    kernels/x86/add.cpp kernels/x86/add_avx2.cpp kernels/x86/add_avx512.cpp)
   set_source_files_properties(kernels/x86/conv2d_avx2.cpp kernels/x86/add_avx2.cpp
     PROPERTIES COMPILE_OPTIONS "-mavx2")
+  set_source_files_properties(kernels/x86/add_avx512.cpp PROPERTIES
+    COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl")
   set_source_files_properties(kernels/x86/conv2d_avx512vnni.cpp PROPERTIES
     COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512vl;-mavx512vnni")
 elseif(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")

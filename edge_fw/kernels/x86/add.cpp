@@ -1,4 +1,5 @@
-// x86-64 ADD: the AVX2 loop (every Isa of the x86 family has AVX2), the reference for the tail.
+// x86-64 ADD: the AVX-512 loop for the x86-avx512vnni Isa, else the AVX2 one (every Isa of the
+// x86 family has AVX2), the reference for the tail.
 #include "edgegrasp/edge_fw/kernels/add.hpp"
 
 #include "add_isa.hpp"
@@ -6,9 +7,11 @@
 
 namespace edgegrasp::edge_fw::kernels {
 
-void add(const AddParams& p, Isa /*isa*/, std::span<const std::int8_t> x1,
+void add(const AddParams& p, Isa isa, std::span<const std::int8_t> x1,
          std::span<const std::int8_t> x2, std::span<std::int8_t> out) noexcept {
-  const std::size_t done = x86::add_avx2(p, x1.data(), x2.data(), out.data(), out.size());
+  const std::size_t done = isa == Isa::kX86Avx512Vnni
+                               ? x86::add_avx512(p, x1.data(), x2.data(), out.data(), out.size())
+                               : x86::add_avx2(p, x1.data(), x2.data(), out.data(), out.size());
   reference::add(p, x1.subspan(done), x2.subspan(done), out.subspan(done));
 }
 

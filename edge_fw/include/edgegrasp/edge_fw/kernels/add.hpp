@@ -1,7 +1,8 @@
 #pragma once
 // The optimized residual ADD: same results as reference::add, bit for bit. No scratch, no
-// packing; `isa` as for conv2d (any Isa of this target's family works). out may alias either
-// input exactly (in place, as conv2d_rows_add uses it), not partially.
+// packing; `isa` one of supported_isas(), as for conv2d (x86-avx512vnni runs an AVX-512 loop, the
+// other Isas of a family share one). out may alias either input exactly (in place, as
+// conv2d_rows_add uses it), not partially.
 
 #include <cstdint>
 #include <span>
