@@ -222,10 +222,12 @@ std::uint32_t all_threads() {
 
 std::map<std::pair<int, std::uint32_t>, std::uint32_t> g_split_ops;  // (size, threads) → ops split
 
-void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true) {
+void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true,
+                  bool fuse = true) {
   const Size s = kSizes[size];
-  auto enc = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
-                                        {.threads = threads, .measured_fallback = fallback});
+  auto enc = model::GraphRunner::create(
+      *g_model, s.h, s.w, kernels::best_isa(),
+      {.threads = threads, .measured_fallback = fallback, .fuse_conv_add = fuse});
   if (!enc) {
     state.SkipWithError(enc.error().describe().c_str());
     return;
@@ -237,7 +239,8 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
   g_split_ops[{size, threads}] = enc->split_ops();
   state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
                  std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
-                 "/" + std::to_string(g_model->ops.size()) + " ops split" +
+                 "/" + std::to_string(g_model->ops.size()) + " ops split, " +
+                 std::to_string(enc->fused_ops()) + " conv+add fused" +
                  (threads > 1 && !enc->ran_on_workers() ? ", fell back to 1 thread" : ""));
 }
 
@@ -324,6 +327,12 @@ void per_layer_table() {
               "ours GMAC/s");
   const kernels::Isa isa = plan->isa();
   double sum_ours = 0, sum_xnn = 0;
+  struct Fused {
+    std::size_t conv;
+    double conv_ms, fused_ms;
+  };
+  std::vector<Fused> fused_rows;
+  std::vector<double> add_ms(g_model->ops.size(), 0.0);
   for (std::size_t i = 0; i < g_model->ops.size(); ++i) {
     char desc[64];
     double ours = 0, macs = 0;
@@ -345,6 +354,17 @@ void per_layer_table() {
       std::vector<std::int8_t> input(kernels::conv2d_in_elements(p), 3),
           out(kernels::conv2d_out_elements(p));
       ours = best_of(15, [&] { kernels::conv2d(p, isa, packed, input, out, scratch); });
+      // The conv with the next op's ADD fused (as the runner runs a conv that only it reads).
+      const auto* next =
+          i + 1 < g_model->ops.size() ? std::get_if<model::AddOp>(&g_model->ops[i + 1]) : nullptr;
+      if (next != nullptr &&
+          (next->in1_tensor == c->out_tensor) != (next->in2_tensor == c->out_tensor)) {
+        const kernels::FusedAdd fa{next->params, next->in1_tensor == c->out_tensor};
+        const std::vector<std::int8_t> other(out.size(), 2);
+        const double fused = best_of(
+            15, [&] { kernels::conv2d_add(p, isa, packed, input, fa, other, out, scratch); });
+        fused_rows.push_back({i, ours, fused});
+      }
       macs = static_cast<double>(kernels::conv2d_out_elements(p)) * p.k_h * p.k_w * p.in_ch;
       std::snprintf(desc, sizeof desc, "conv %dx%d/%d %d->%d @%dx%d", p.k_h, p.k_w, p.stride_h,
                     p.in_ch, p.out_ch, in.w, in.h);
@@ -353,6 +373,7 @@ void per_layer_table() {
       const model::TensorShape sh = plan->tensor_shape(a.in1_tensor);
       std::vector<std::int8_t> x1(sh.elements(), 1), x2(sh.elements(), 2), out(sh.elements());
       ours = best_of(15, [&] { kernels::add(a.params, isa, x1, x2, out); });
+      add_ms[i] = ours;
       std::snprintf(desc, sizeof desc, "add %d @%dx%d", sh.c, sh.w, sh.h);
     }
     const double xnn = best_of(15, [&] { x.run_op(i); });
@@ -362,6 +383,16 @@ void per_layer_table() {
                 macs > 0 ? macs / ours * 1e-6 : 0.0);
   }
   std::printf("%-4s %-28s %10.3f %10.3f %8.2f\n", "sum", "", sum_ours, sum_xnn, sum_xnn / sum_ours);
+  // The ADD's cost when fused: the fused pair's time less the conv's alone.
+  for (const Fused& f : fused_rows) {
+    const double add_fused = f.fused_ms - f.conv_ms, add_alone = add_ms[f.conv + 1];
+    std::printf(
+        "ops %zu+%zu fused: %.3f ms = conv %.3f + ADD %.3f ms (ADD alone %.3f ms, %.2fx; "
+        "XNNPACK's ADD/ours fused = %.2f)\n",
+        f.conv, f.conv + 1, f.fused_ms, f.conv_ms, add_fused, add_alone,
+        add_fused > 0 ? add_alone / add_fused : 0.0,
+        add_fused > 0 ? best_of(15, [&] { x.run_op(f.conv + 1); }) / add_fused : 0.0);
+  }
 }
 
 }  // namespace
@@ -390,6 +421,12 @@ int main(int argc, char** argv) {
           ("Edgegrasp/" + tag + th).c_str(),
           [size, threads](benchmark::State& st) { BM_Edgegrasp(st, size, threads); });
       e->Unit(benchmark::kMillisecond);
+      if (!all) {  // the fusion's effect: the same runner with every CONV2D and ADD apart
+        auto* unfused = benchmark::RegisterBenchmark(
+            ("Edgegrasp/" + tag + "/threads:1/unfused").c_str(),
+            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 1, true, false); });
+        unfused->Unit(benchmark::kMillisecond);
+      }
       if (all) {  // the scaling table's middle column
         auto* two = benchmark::RegisterBenchmark(
             ("Edgegrasp/" + tag + "/threads:2").c_str(),
@@ -427,7 +464,12 @@ int main(int argc, char** argv) {
       return it == rep.times.end() ? 0.0 : it->second;
     };
     const double ours = t("Edgegrasp", "/threads:1"), xnn = t("Xnnpack", "/threads:1"),
-                 cvf = t("OpenCvFloat", "/threads:1");
+                 cvf = t("OpenCvFloat", "/threads:1"),
+                 unfused = t("Edgegrasp", "/threads:1/unfused");
+    if (ours > 0 && unfused > 0) {
+      std::printf("%s, 1 thread (CPU time): ours %.3f ms fused, %.3f ms unfused = %.3fx\n",
+                  tag.c_str(), ours, unfused, unfused / ours);
+    }
     if (ours > 0 && xnn > 0 && cvf > 0) {
       std::printf(
           "%s, 1 thread (CPU time): ours %.3f ms, XNNPACK %.3f ms, OpenCV float %.3f ms | "
