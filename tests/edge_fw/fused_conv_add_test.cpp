@@ -3,6 +3,7 @@
 // tile), random ADD quantization on either input, split rows, and whole models.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -200,6 +201,104 @@ TEST(FusedConvAdd, GraphRunnerFusedAndUnfused_SameLatent) {
             const std::vector<std::int8_t> want(lb->begin(), lb->end());
             ASSERT_EQ(got, want) << threads << " threads, " << h << "x" << w;
           }
+        }
+      }
+    }
+  }
+}
+
+// A hand-built graph: t0 (the image) → conv → t1 → conv → t2; t3 = ADD(t2, t1) or ADD(t1, t2);
+// the latent conv t3 → t6 last; variants below. Random weights, 3×3 convs, 24 channels.
+model::ConvOp graph_conv(test::Rng& r, std::uint32_t in, std::uint32_t out, std::int32_t in_ch,
+                         std::int32_t out_ch, std::int32_t in_zp, std::int32_t out_zp) {
+  model::ConvOp c;
+  c.in_tensor = in;
+  c.out_tensor = out;
+  c.params.in_ch = in_ch;
+  c.params.out_ch = out_ch;
+  c.params.k_h = c.params.k_w = 3;
+  c.params.pad_top = c.params.pad_bottom = c.params.pad_left = c.params.pad_right = 1;
+  c.params.in_zp = in_zp;
+  c.params.out_zp = out_zp;
+  c.weights.resize(static_cast<std::size_t>(out_ch * 9 * in_ch));
+  for (auto& w : c.weights) w = static_cast<std::int8_t>(r.range(-127, 127));
+  for (std::int32_t oc = 0; oc < out_ch; ++oc) {
+    c.bias.push_back(r.range(-5000, 5000));
+    c.multiplier.push_back(test::random_multiplier(r));
+    c.shift.push_back(r.range(-12, -7));
+  }
+  c.neg_multiplier = c.multiplier;
+  c.neg_shift = c.shift;
+  return c;
+}
+
+struct Graph {
+  model::ModelFile m;
+  std::uint32_t expected_fused;
+};
+
+// conv_first: the conv's output is the ADD's x1; extra_reader: t2 is also read by a later conv
+// (then it must stay a tensor: no fusion); add_later: a conv runs between the conv and its ADD.
+Graph residual_graph(std::uint32_t seed, bool conv_first, bool extra_reader, bool add_later) {
+  test::Rng r(seed);
+  Graph g;
+  model::ModelFile& m = g.m;
+  m.downsample = 1;
+  m.pad_rule = model::PadRule::kNone;
+  m.tensors.resize(7);
+  const std::int32_t zp[7] = {-128, 3, -7, 11, 0, -2, 0};
+  for (std::uint32_t t = 0; t < 7; ++t) m.tensors[t].zero_point = zp[t];
+  m.ops.emplace_back(graph_conv(r, 0, 1, 3, 24, zp[0], zp[1]));
+  m.ops.emplace_back(graph_conv(r, 1, 2, 24, 24, zp[1], zp[2]));
+  if (add_later) m.ops.emplace_back(graph_conv(r, 1, 5, 24, 24, zp[1], zp[5]));
+  model::AddOp add;
+  add.in1_tensor = conv_first ? 2 : 1;
+  add.in2_tensor = conv_first ? 1 : 2;
+  add.out_tensor = 3;
+  add.params = kernels::AddParams{zp[add.in1_tensor],
+                                  zp[add.in2_tensor],
+                                  zp[3],
+                                  test::random_multiplier(r),
+                                  -1,
+                                  test::random_multiplier(r),
+                                  -2,
+                                  {1 << 30, -18, 1 << 30, -18}};
+  m.ops.emplace_back(add);
+  if (extra_reader) m.ops.emplace_back(graph_conv(r, 2, 5, 24, 24, zp[2], zp[5]));
+  model::ConvOp latent = graph_conv(r, 3, 6, 24, 8, zp[3], 0);
+  m.ops.emplace_back(latent);
+  g.expected_fused = extra_reader || add_later ? 0 : 1;
+  return g;
+}
+
+// Given hand-built residual graphs, the runner fuses exactly when the conv's output is read by
+// the next op, an ADD, alone (either ADD input), and fused and unfused runners agree on every Isa.
+TEST(FusedConvAdd, HandBuiltGraphs_FuseOnlyASoleNextAddReader) {
+  std::uint32_t seed = 40;
+  for (const bool conv_first : {true, false}) {
+    for (const bool extra_reader : {false, true}) {
+      for (const bool add_later : {false, true}) {
+        SCOPED_TRACE(std::string(conv_first ? "conv=x1" : "conv=x2") +
+                     (extra_reader ? ", t2 read again" : "") +
+                     (add_later ? ", a conv between" : ""));
+        const Graph g = residual_graph(seed++, conv_first, extra_reader, add_later);
+        for (const kernels::Isa isa : kernels::supported_isas()) {
+          auto a = model::GraphRunner::create(g.m, 11, 21, isa, {});
+          auto b = model::GraphRunner::create(g.m, 11, 21, isa, {.fuse_conv_add = false});
+          ASSERT_TRUE(a) << a.error().describe();
+          ASSERT_TRUE(b) << b.error().describe();
+          EXPECT_EQ(a->fused_ops(), g.expected_fused) << kernels::isa_name(isa);
+          const auto rgb = test_rgb(11, 21, seed);
+          const auto la = a->run(rgb);
+          ASSERT_TRUE(la);
+          const std::vector<std::int8_t> got(la->begin(), la->end());
+          const auto lb = b->run(rgb);
+          ASSERT_TRUE(lb);
+          EXPECT_EQ(got, std::vector<std::int8_t>(lb->begin(), lb->end()))
+              << kernels::isa_name(isa);
+          EXPECT_NE(std::count(got.begin(), got.end(), got.front()),
+                    static_cast<std::ptrdiff_t>(got.size()))
+              << "a constant latent would compare equal by accident";
         }
       }
     }
