@@ -1,5 +1,6 @@
 #include "edgegrasp/protocol/crc32c.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstring>
 
@@ -53,8 +54,9 @@ std::uint32_t update_portable(std::uint32_t crc, const std::uint8_t* p, std::siz
 }
 
 #if defined(__x86_64__)
-__attribute__((target("sse4.2"))) std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p,
-                                                          std::size_t n) {
+__attribute__((target("sse4.2"))) inline std::uint32_t update_hw(std::uint32_t crc,
+                                                                 const std::uint8_t* p,
+                                                                 std::size_t n) {
   std::uint64_t c = crc;
   while (n >= 8) {
     std::uint64_t v = 0;
@@ -64,7 +66,20 @@ __attribute__((target("sse4.2"))) std::uint32_t update_hw(std::uint32_t crc, con
     n -= 8;
   }
   auto c32 = static_cast<std::uint32_t>(c);
-  while (n-- > 0) c32 = _mm_crc32_u8(c32, *p++);
+  // The last 0..7 bytes in at most three steps (the header's 20 bytes: 8 + 8 + 4).
+  if ((n & 4) != 0) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, p, 4);
+    c32 = _mm_crc32_u32(c32, v);
+    p += 4;
+  }
+  if ((n & 2) != 0) {
+    std::uint16_t v = 0;
+    std::memcpy(&v, p, 2);
+    c32 = _mm_crc32_u16(c32, v);
+    p += 2;
+  }
+  if ((n & 1) != 0) c32 = _mm_crc32_u8(c32, *p);
   return c32;
 }
 bool has_hw() {
@@ -105,7 +120,83 @@ constexpr FoldConstants kFold384 = fold_by(384);
 // kFoldBlocks[k]: advance by k 64-byte blocks (index 0 unused).
 constexpr FoldConstants kFoldBlocks[7] = {
     {}, fold_by(512), fold_by(1024), fold_by(1536), fold_by(2048), fold_by(2560), fold_by(3072)};
-constexpr std::size_t kMinFoldBytes = 256;  // below: the CRC instruction alone
+constexpr std::size_t kMinFoldBytes = 256;  // the fold's least input (four 64-byte registers)
+
+// ---- Three CRC-instruction streams merged with one carry-less multiply each ----
+// The CRC instruction has a latency of 3 cycles and a throughput of 1 per cycle, so one chain
+// runs at a third of its speed. Three streams of w words (A, B, C, from states crc, 0, 0) give
+// the register of A‖B‖C as a·x^(128w) ⊕ b·x^(64w) ⊕ c (mod P): the register is linear in the
+// state and the data. For a reflected 32-bit r and k = reflect(x^(64j-33) mod P), clmul(r, k) is
+// the 8-byte message r·x^(64j-32) (the product's bit order adds one x), and the CRC instruction
+// over it from 0 multiplies by x^32: r·x^(64j), r shifted over j zero words.
+constexpr std::size_t kMaxStreamWords = 128;  // a stream of up to 1 KiB; longer inputs loop
+constexpr std::size_t kShiftWords = 3 * kMaxStreamWords;
+
+constexpr std::uint32_t reflect32(std::uint32_t poly) {
+  std::uint32_t rev = 0;
+  for (int i = 0; i < 32; ++i) rev |= ((poly >> i) & 1u) << (31 - i);
+  return rev;
+}
+// kShift[j] = reflect(x^(64j-33) mod P), j = 1..kShiftWords (index 0 unused).
+using ShiftTable = std::array<std::uint32_t, kShiftWords + 1>;
+constexpr ShiftTable make_shift_table() {
+  ShiftTable t{};
+  std::uint32_t r = x_pow_mod(31);
+  for (std::size_t j = 1; j <= kShiftWords; ++j) {
+    t[j] = reflect32(r);
+    for (int i = 0; i < 64; ++i) r = (r << 1) ^ ((r & 0x80000000u) != 0 ? 0x1EDC6F41u : 0u);
+  }
+  return t;
+}
+constexpr ShiftTable kShift = make_shift_table();
+
+#define EDGEGRASP_CLMUL_TARGET __attribute__((target("sse4.2,pclmul")))
+
+// r followed by `words` (1..kShiftWords) zero words.
+EDGEGRASP_CLMUL_TARGET inline std::uint32_t shift_words(std::uint32_t r, std::size_t words) {
+  const __m128i product =
+      _mm_clmulepi64_si128(_mm_cvtsi32_si128(static_cast<int>(r)),
+                           _mm_cvtsi32_si128(static_cast<int>(kShift[words])), 0x00);
+  return static_cast<std::uint32_t>(
+      _mm_crc32_u64(0, static_cast<std::uint64_t>(_mm_cvtsi128_si64(product))));
+}
+EDGEGRASP_CLMUL_TARGET inline std::uint64_t load64(const std::uint8_t* p) {
+  std::uint64_t v = 0;
+  std::memcpy(&v, p, 8);
+  return v;
+}
+struct Streams {
+  std::uint64_t a, b, c;
+};
+// The registers of three consecutive streams of `words` words at p, the first from `crc`.
+EDGEGRASP_CLMUL_TARGET inline Streams three_streams(std::uint32_t crc, const std::uint8_t* p,
+                                                    std::size_t words) {
+  const std::size_t stride = 8 * words;
+  Streams s{crc, 0, 0};
+  for (std::size_t at = 0; at < stride; at += 8) {
+    s.a = _mm_crc32_u64(s.a, load64(p + at));
+    s.b = _mm_crc32_u64(s.b, load64(p + stride + at));
+    s.c = _mm_crc32_u64(s.c, load64(p + 2 * stride + at));
+  }
+  return s;
+}
+EDGEGRASP_CLMUL_TARGET std::uint32_t update_3way(std::uint32_t crc, const std::uint8_t* p,
+                                                 std::size_t n) {
+  while (n >= 24) {
+    const std::size_t words = std::min(n / 24, kMaxStreamWords);
+    const Streams s = three_streams(crc, p, words);
+    crc = shift_words(static_cast<std::uint32_t>(s.a), 2 * words) ^
+          shift_words(static_cast<std::uint32_t>(s.b), words) ^ static_cast<std::uint32_t>(s.c);
+    p += 24 * words;
+    n -= 24 * words;
+  }
+  return update_hw(crc, p, n);
+}
+bool has_3way() {
+  return __builtin_cpu_supports("sse4.2") && __builtin_cpu_supports("pclmul");
+}
+// Below: one chain (three short streams and two merges cost more than they save).
+constexpr std::size_t kMin3WayBytes = 64;
 
 #define EDGEGRASP_FOLD_TARGET __attribute__((target("avx512f,vpclmulqdq,pclmul,sse4.2")))
 
@@ -136,9 +227,18 @@ EDGEGRASP_FOLD_TARGET inline __m512i take512(const std::uint8_t* src, std::uint8
 
 // CRC of src[0, n) continued from `crc`; with kCopy, src is also copied to dst in the same pass
 // (the bytes are loaded once). `dst` is not touched (may be null) without kCopy.
-template <bool kCopy>
+// With kStreams, each of the first `streams->steps` 256-byte steps of the main loop also runs
+// kStepWords words of three CRC-instruction streams at streams->at (see update_interleaved).
+constexpr std::size_t kStepWords = 5;
+struct StreamJob {
+  const std::uint8_t* at;  // three consecutive streams of 8·kStepWords·steps bytes
+  std::size_t steps;
+  Streams registers;  // out: each stream's register from 0
+};
+template <bool kCopy, bool kStreams = false>
 EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* src,
-                                         std::uint8_t* dst, std::size_t n) {
+                                         std::uint8_t* dst, std::size_t n,
+                                         StreamJob* streams = nullptr) {
   if (n < kMinFoldBytes) {
     if constexpr (kCopy) std::memcpy(dst, src, n);
     return update_hw(crc, src, n);
@@ -150,12 +250,27 @@ EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* 
   __m512i x2 = take512<kCopy>(src, dst, 128);
   __m512i x3 = take512<kCopy>(src, dst, 192);
   std::size_t at = 256;
+  [[maybe_unused]] Streams regs{0, 0, 0};
+  [[maybe_unused]] std::size_t stream_at = 0;
+  [[maybe_unused]] const std::size_t stride = kStreams ? 8 * kStepWords * streams->steps : 0;
   for (; n - at >= 256; at += 256) {
     x0 = fold512(x0, k2048, take512<kCopy>(src, dst, at));
     x1 = fold512(x1, k2048, take512<kCopy>(src, dst, at + 64));
     x2 = fold512(x2, k2048, take512<kCopy>(src, dst, at + 128));
     x3 = fold512(x3, k2048, take512<kCopy>(src, dst, at + 192));
+    if constexpr (kStreams) {
+      if (stream_at < stride) {
+        const std::uint8_t* q = streams->at + stream_at;
+        for (std::size_t w = 0; w < kStepWords; ++w) {
+          regs.a = _mm_crc32_u64(regs.a, load64(q + 8 * w));
+          regs.b = _mm_crc32_u64(regs.b, load64(q + stride + 8 * w));
+          regs.c = _mm_crc32_u64(regs.c, load64(q + 2 * stride + 8 * w));
+        }
+        stream_at += 8 * kStepWords;
+      }
+    }
   }
+  if constexpr (kStreams) streams->registers = regs;
   // What is left: the four registers and `tail` (0..3) 64-byte blocks. Register i is
   // 512·(3 - i + tail) bits from the end, block t 512·(tail - 1 - t): every one is folded by its
   // own distance in parallel and XORed, one multiply deep instead of a chain of up to six.
@@ -195,13 +310,62 @@ EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* 
   return update_hw(static_cast<std::uint32_t>(c), src + at, n - at);
 }
 
+// The fold's tail below 64 bytes is serial (a 16-byte fold each, then the CRC instruction), ~10 ns
+// at 1.2 KB; so the n mod 64 bytes at the front go through the CRC instruction from `crc` while the
+// fold runs from 0 over the rest, and the two meet with one multiply (as in update_3way). Above
+// 3 KiB (the shift table) the head is simply taken first.
 EDGEGRASP_FOLD_TARGET std::uint32_t update_fold(std::uint32_t crc, const std::uint8_t* p,
                                                 std::size_t n) {
-  return fold<false>(crc, p, nullptr, n);
+  const std::size_t head = n % 64;
+  if (n < kMinFoldBytes + head || head == 0) return fold<false>(crc, p, nullptr, n);
+  const std::size_t body = n - head;
+  if (body / 8 > kShiftWords) return fold<false>(update_hw(crc, p, head), p + head, nullptr, body);
+  const std::uint32_t head_crc = update_hw(crc, p, head);
+  return shift_words(head_crc, body / 8) ^ fold<false>(0, p + head, nullptr, body);
 }
 EDGEGRASP_FOLD_TARGET std::uint32_t copy_fold(std::uint32_t crc, const std::uint8_t* src,
                                               std::uint8_t* dst, std::size_t n) {
   return fold<true>(crc, src, dst, n);
+}
+
+// The fold (8 zmm multiplies per 256 bytes, ~16 cycles on this VM's Zen 5: the multiplier's
+// throughput) leaves the CRC instruction's unit idle; three streams of 5 words each per step
+// (15 instructions, ~16 cycles at one per cycle) run in the same loop, so a step takes 376 bytes
+// instead of 256. Layout: [head < 64][fold: a multiple of 64][three streams of 40·steps bytes];
+// head (from `crc`), fold and streams (from 0) meet by shifts (as in update_3way). Streams run in
+// at most kMaxStreamSteps steps (the shift table); the fold takes the rest of a longer input.
+constexpr std::size_t kStepBytes = 256 + 3 * 8 * kStepWords;  // 376
+constexpr std::size_t kMaxStreamSteps = kShiftWords / (3 * kStepWords);
+constexpr std::size_t kMinInterleavedBytes = 320 + kStepBytes;  // one step with streams
+EDGEGRASP_FOLD_TARGET std::uint32_t update_interleaved(std::uint32_t crc, const std::uint8_t* p,
+                                                       std::size_t n) {
+  if (n < kMinInterleavedBytes) return update_fold(crc, p, n);
+  // n - 376·steps >= 320 leaves the fold >= 256 + 256·steps bytes: a main-loop pass per step.
+  const std::size_t steps = std::min((n - 320) / kStepBytes, kMaxStreamSteps);
+  const std::size_t stream_bytes = 3 * 8 * kStepWords * steps;
+  const std::size_t fold_bytes = (n - stream_bytes) / 64 * 64;
+  const std::size_t head = n - stream_bytes - fold_bytes;
+  const std::size_t after_head_words = (fold_bytes + stream_bytes) / 8;
+  const bool merge_head = after_head_words <= kShiftWords;
+  const std::uint32_t head_crc = update_hw(crc, p, head);
+  StreamJob job{p + head + fold_bytes, steps, {}};
+  const std::uint32_t folded =
+      fold<false, true>(merge_head ? 0 : head_crc, p + head, nullptr, fold_bytes, &job);
+  const std::size_t stream_words = kStepWords * steps;
+  std::uint32_t out = shift_words(folded, 3 * stream_words) ^
+                      shift_words(static_cast<std::uint32_t>(job.registers.a), 2 * stream_words) ^
+                      shift_words(static_cast<std::uint32_t>(job.registers.b), stream_words) ^
+                      static_cast<std::uint32_t>(job.registers.c);
+  if (merge_head) out ^= shift_words(head_crc, after_head_words);
+  return out;
+}
+
+// The fastest for each length on a CPU with the fold.
+EDGEGRASP_FOLD_TARGET std::uint32_t update_best_fold(std::uint32_t crc, const std::uint8_t* p,
+                                                     std::size_t n) {
+  if (n < kMin3WayBytes) return update_hw(crc, p, n);
+  if (n < kMinFoldBytes) return update_3way(crc, p, n);
+  return update_interleaved(crc, p, n);
 }
 #undef EDGEGRASP_FOLD_TARGET
 
@@ -219,33 +383,75 @@ __attribute__((target("+crc"))) std::uint32_t update_hw(std::uint32_t crc, const
     p += 8;
     n -= 8;
   }
-  while (n-- > 0) crc = __crc32cb(crc, *p++);
+  if ((n & 4) != 0) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, p, 4);
+    crc = __crc32cw(crc, v);
+    p += 4;
+  }
+  if ((n & 2) != 0) {
+    std::uint16_t v = 0;
+    std::memcpy(&v, p, 2);
+    crc = __crc32ch(crc, v);
+    p += 2;
+  }
+  if ((n & 1) != 0) crc = __crc32cb(crc, *p);
   return crc;
 }
 bool has_hw() {
   return (getauxval(AT_HWCAP) & HWCAP_CRC32) != 0;
 }
-#else
-std::uint32_t update_hw(std::uint32_t crc, const std::uint8_t* p, std::size_t n) {
-  return update_portable(crc, p, n);
-}
-bool has_hw() {
-  return false;
-}
 #endif
 
 using UpdateFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*, std::size_t);
 using CopyFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*, std::uint8_t*, std::size_t);
+
+// Every path with whether this CPU has it (portable first: always there).
+struct PathEntry {
+  Crc32cPath path;
+  UpdateFn update;
+  bool available;
+};
 #if defined(__x86_64__)
-const UpdateFn kUpdate = has_fold() ? &update_fold : has_hw() ? &update_hw : &update_portable;
+const std::array<PathEntry, 5> kPaths{{
+    {Crc32cPath::kPortable, &update_portable, true},
+    {Crc32cPath::kInstruction, &update_hw, has_hw()},
+    {Crc32cPath::kThreeWay, &update_3way, has_3way()},
+    {Crc32cPath::kFold, &update_fold, has_fold()},
+    {Crc32cPath::kInterleaved, &update_interleaved, has_fold()},
+}};
+EDGEGRASP_CLMUL_TARGET std::uint32_t update_best_3way(std::uint32_t crc, const std::uint8_t* p,
+                                                      std::size_t n) {
+  return n < kMin3WayBytes ? update_hw(crc, p, n) : update_3way(crc, p, n);
+}
+#undef EDGEGRASP_CLMUL_TARGET
+const UpdateFn kUpdate = has_fold()   ? &update_best_fold
+                         : has_3way() ? &update_best_3way
+                         : has_hw()   ? &update_hw
+                                      : &update_portable;
 std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::uint8_t* dst,
                                std::size_t n) {
   if (n != 0) std::memcpy(dst, src, n);
   return kUpdate(crc, dst, n);
 }
-const CopyFn kCopyFn = has_fold() ? &copy_fold : &copy_then_update;
-#else
+// Below the fold's least input, copy and then three-way; from there the fold's one pass (which
+// loads each byte once) beats a copy and a second pass by 5-7 ns at 0.4-1.2 KB.
+std::uint32_t copy_best_fold(std::uint32_t crc, const std::uint8_t* src, std::uint8_t* dst,
+                             std::size_t n) {
+  return n < kMinFoldBytes ? copy_then_update(crc, src, dst, n) : copy_fold(crc, src, dst, n);
+}
+const CopyFn kCopyFn = has_fold() ? &copy_best_fold : &copy_then_update;
+#elif defined(__aarch64__)
+const std::array<PathEntry, 2> kPaths{{
+    {Crc32cPath::kPortable, &update_portable, true},
+    {Crc32cPath::kInstruction, &update_hw, has_hw()},
+}};
 const UpdateFn kUpdate = has_hw() ? &update_hw : &update_portable;
+#else
+const std::array<PathEntry, 1> kPaths{{{Crc32cPath::kPortable, &update_portable, true}}};
+const UpdateFn kUpdate = &update_portable;
+#endif
+#if !defined(__x86_64__)
 std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::uint8_t* dst,
                                std::size_t n) {
   if (n != 0) std::memcpy(dst, src, n);
@@ -253,6 +459,13 @@ std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::
 }
 const CopyFn kCopyFn = &copy_then_update;
 #endif
+
+const PathEntry* find_path(Crc32cPath path) {
+  for (const auto& e : kPaths) {
+    if (e.path == path && e.available) return &e;
+  }
+  return nullptr;
+}
 
 }  // namespace
 
@@ -269,8 +482,31 @@ std::uint32_t crc32c(std::span<const std::uint8_t> data) {
   return crc32c(data, 0);
 }
 
-std::uint32_t crc32c_portable(std::span<const std::uint8_t> data, std::uint32_t previous) {
-  return ~update_portable(~previous, data.data(), data.size());
+bool crc32c_available(Crc32cPath path) {
+  return find_path(path) != nullptr;
+}
+
+std::uint32_t crc32c_via(Crc32cPath path, std::span<const std::uint8_t> data,
+                         std::uint32_t previous) {
+  const PathEntry* e = find_path(path);
+  const UpdateFn update = e != nullptr ? e->update : &update_portable;
+  return ~update(~previous, data.data(), data.size());
+}
+
+std::string_view to_string(Crc32cPath path) {
+  switch (path) {
+    case Crc32cPath::kPortable:
+      return "portable";
+    case Crc32cPath::kInstruction:
+      return "instruction";
+    case Crc32cPath::kThreeWay:
+      return "three-way";
+    case Crc32cPath::kFold:
+      return "fold";
+    case Crc32cPath::kInterleaved:
+      return "fold+three-way";
+  }
+  return "?";
 }
 
 }  // namespace edgegrasp::protocol
