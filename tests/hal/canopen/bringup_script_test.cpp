@@ -11,6 +11,8 @@
 #include "edgegrasp/hal/canopen/cia402.hpp"
 #include "edgegrasp/hal/canopen/protocol.hpp"
 #include "edgegrasp/hal/sim/memory_can_bus.hpp"
+#include "edgegrasp/test_support/scripted_sdo_server.hpp"
+#include "edgegrasp/test_support/sdo_bus_fixture.hpp"
 
 namespace edgegrasp::hal::canopen {
 namespace {
@@ -19,12 +21,14 @@ using namespace std::chrono_literals;
 using Frames = std::vector<std::string>;
 using Status = BringUpScript::Status;
 
+// The first two entries, then fillers up to `entries` (push_back: GCC 12 at -O3 reports a false
+// -Wstringop-overflow in resize(n, value) here, which broke the release build).
 PdoConfig rpdo1(std::size_t entries = 2) {
   PdoConfig p;
   p.direction = PdoDirection::kReceive;
   p.node = 0x0A;
   p.entries = {{cia402::kControlword, 0, 16}, {cia402::kTargetPosition, 0, 32}};
-  p.entries.resize(entries, {cia402::kControlword, 0, 8});
+  while (p.entries.size() < entries) p.entries.push_back({cia402::kControlword, 0, 8});
   return p;
 }
 
@@ -34,50 +38,21 @@ PdoConfig tpdo1(std::size_t entries = 2) {
   p.node = 0x0A;
   p.event_timer_ms = 50;
   p.entries = {{cia402::kStatusword, 0, 16}, {cia402::kPositionActual, 0, 32}};
-  p.entries.resize(entries, {cia402::kStatusword, 0, 8});
+  while (p.entries.size() < entries) p.entries.push_back({cia402::kStatusword, 0, 8});
   return p;
 }
 
 // The script of the default GripperConfig for node 0x0A (the driver's bring-up up to NMT start).
-const Frames kScript{
-    "60A#4000100000000000",
-    "000#800A",
-    "60A#2B17100064000000",
-    "60A#230014010A020080",
-    "60A#2F00160000000000",
-    "60A#2300160110004060",
-    "60A#2300160220007A60",
-    "60A#2F00160002000000",
-    "60A#2F001402FF000000",
-    "60A#230014010A020000",
-    "60A#230018018A010080",
-    "60A#2F001A0000000000",
-    "60A#23001A0110004160",
-    "60A#23001A0220006460",
-    "60A#2F001A0002000000",
-    "60A#2F001802FF000000",
-    "60A#2B00180532000000",
-    "60A#230018018A010000",
-    "60A#2F60600001000000",
-    "60A#4061600000000000",
-    "60A#2381600050C30000",
-    "60A#4064600000000000",
-    "000#010A",
-};
+const Frames& kScript = test_support::gripper_bringup_frames();
 
-class BringUpScriptTest : public ::testing::Test {
+class BringUpScriptTest : public test_support::SdoBusFixture {
  protected:
-  VirtualClock clock;
-  sim::MemoryCanNetwork net{clock};
-  std::unique_ptr<sim::MemoryCanPort> master = net.attach();
-  std::unique_ptr<sim::MemoryCanPort> node = net.attach();
-  Transmitter tx{*master};
-  SdoClient sdo{tx, 0x0A, 100ms};
   GripperConfig config;
   BringUpScript script{tx, sdo, config, rpdo1(), tpdo1()};
+  test_support::ScriptedSdoServer server;
   // Values the node returns for uploads, and the indices it aborts (with the code).
-  std::map<uint16_t, uint32_t> od{{0x1000, 0x00020192}, {0x6061, 1}, {0x6064, 10000}};
-  std::map<uint16_t, uint32_t> aborts;
+  std::map<uint16_t, uint32_t>& od = server.od;
+  std::map<uint16_t, uint32_t>& aborts = server.aborts;
 
   /// Frames the master sent since the last call, answering each SDO request.
   Frames take() {
@@ -85,23 +60,14 @@ class BringUpScriptTest : public ::testing::Test {
     CanFrame f;
     while (node->receive(f) == CanResult::kOk) {
       out.push_back(to_string(f));
-      if (f.id == 0x60A && f.data[0] != kSdoAbort) answer(f);
+      if (f.id == 0x60A) answer(f);
     }
     return out;
   }
   void answer(const CanFrame& req) {
-    const uint16_t index = get_u16(req.data, 1);
-    CanFrame resp = CanFrame::make(0x58A, {0, req.data[1], req.data[2], req.data[3], 0, 0, 0, 0});
-    if (auto it = aborts.find(index); it != aborts.end()) {
-      resp.data[0] = kSdoAbort;
-      put_u32(resp.data, 4, it->second);
-    } else if (req.data[0] == kSdoUploadRequest) {
-      resp.data[0] = kSdoUploadExpedited;
-      put_u32(resp.data, 4, od[index]);
-    } else {
-      resp.data[0] = kSdoDownloadResponse;
+    if (const auto resp = server.answer(req)) {
+      ASSERT_EQ(node->send(*resp), CanResult::kOk);
     }
-    ASSERT_EQ(node->send(resp), CanResult::kOk);
   }
   /// One control loop step as the driver runs it: frames to the SDO client, then step().
   Status step() {

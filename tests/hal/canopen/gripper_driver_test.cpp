@@ -11,6 +11,8 @@
 
 #include "edgegrasp/hal/canopen/protocol.hpp"
 #include "edgegrasp/hal/sim/memory_can_bus.hpp"
+#include "edgegrasp/test_support/scripted_sdo_server.hpp"
+#include "edgegrasp/test_support/sdo_bus_fixture.hpp"
 
 namespace edgegrasp::hal::canopen {
 namespace {
@@ -18,20 +20,20 @@ namespace {
 using namespace std::chrono_literals;
 using Frames = std::vector<std::string>;
 
-class GripperDriverTest : public ::testing::Test {
+class GripperDriverTest : public test_support::CanBusFixture {
  protected:
-  VirtualClock clock;
-  sim::MemoryCanNetwork net{clock};
-  std::unique_ptr<sim::MemoryCanPort> master = net.attach();
-  std::unique_ptr<sim::MemoryCanPort> node = net.attach();
   GripperConfig config;
   std::unique_ptr<GripperDriver> driver;
-  // Values the scripted node returns for SDO uploads.
-  std::map<uint16_t, uint32_t> od{{0x1000, 0x00020192}, {0x6061, 1}, {0x6064, 10000}, {0x603F, 0}};
-  std::map<uint16_t, uint32_t> aborts;  // index -> abort code the node answers with
+  test_support::ScriptedSdoServer server;
+  // Values the scripted node returns for SDO uploads, and the indices it aborts (with the code).
+  std::map<uint16_t, uint32_t>& od = server.od;
+  std::map<uint16_t, uint32_t>& aborts = server.aborts;
   bool auto_sdo = true;
 
-  void SetUp() override { driver = std::make_unique<GripperDriver>(*master, clock, config); }
+  void SetUp() override {
+    od[0x603F] = 0;  // error code: none
+    driver = std::make_unique<GripperDriver>(*master, clock, config);
+  }
 
   /// Frames the master sent since the last call.
   Frames take() {
@@ -44,20 +46,7 @@ class GripperDriverTest : public ::testing::Test {
     return out;
   }
   void answer_sdo(const CanFrame& req) {
-    const uint16_t index = get_u16(req.data, 1);
-    const uint8_t sub = req.data[3];
-    CanFrame resp = CanFrame::make(0x58A, {0, req.data[1], req.data[2], sub, 0, 0, 0, 0});
-    if (req.data[0] == kSdoAbort) return;
-    if (auto it = aborts.find(index); it != aborts.end()) {
-      resp.data[0] = kSdoAbort;
-      put_u32(resp.data, 4, it->second);
-    } else if (req.data[0] == kSdoUploadRequest) {
-      resp.data[0] = kSdoUploadExpedited;  // 4 bytes, size indicated
-      put_u32(resp.data, 4, od[index]);
-    } else {
-      resp.data[0] = kSdoDownloadResponse;
-    }
-    pending_.push_back(resp);
+    if (auto resp = server.answer(req)) pending_.push_back(*resp);
   }
   void send(const char* text) { ASSERT_EQ(node->send(*parse_can_frame(text)), CanResult::kOk); }
   /// Polls and collects until the master goes quiet (answers SDOs in between).
@@ -96,31 +85,7 @@ TEST_F(GripperDriverTest, BringUp_ExactFrameSequence) {
   ASSERT_EQ(driver->start(), Error::kNone);
   EXPECT_EQ(driver->state().mode, GripperMode::kStarting);
   const Frames config_frames = exchange();
-  const Frames expected{
-      "60A#4000100000000000",  // read device type first: nothing changes a node not ours
-      "000#800A",              // NMT enter pre-operational
-      "60A#2B17100064000000",  // heartbeat 100 ms
-      "60A#230014010A020080",
-      "60A#2F00160000000000",
-      "60A#2300160110004060",
-      "60A#2300160220007A60",
-      "60A#2F00160002000000",
-      "60A#2F001402FF000000",
-      "60A#230014010A020000",  // RPDO1 = 6040 + 607A
-      "60A#230018018A010080",
-      "60A#2F001A0000000000",
-      "60A#23001A0110004160",
-      "60A#23001A0220006460",
-      "60A#2F001A0002000000",
-      "60A#2F001802FF000000",
-      "60A#2B00180532000000",
-      "60A#230018018A010000",  // TPDO1 = 6041 + 6064, timer 50 ms
-      "60A#2F60600001000000",  // profile position mode
-      "60A#4061600000000000",  // check modes display
-      "60A#2381600050C30000",  // profile velocity 50000 counts/s = 0.05 m/s
-      "60A#4064600000000000",  // actual position
-      "000#010A",              // NMT start
-  };
+  const Frames& expected = test_support::gripper_bringup_frames();
   EXPECT_EQ(config_frames, expected);
   send("18A#400210270000");  // switch on disabled, at 10000 counts
   EXPECT_EQ(exchange(), Frames{"20A#060010270000"});

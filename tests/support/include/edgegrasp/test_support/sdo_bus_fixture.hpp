@@ -1,9 +1,10 @@
 #pragma once
-// The fixture of the SDO-level CANopen tests (tests/hal/canopen): a master and a scripted node on
-// the in-memory bus in virtual time, an SDO client for node 0x0A with a 100 ms timeout, and the
-// two steps those tests script with: sent() (the next frame the master put on the bus, in candump
-// form) and reply() (a frame from the node, fed to the client). Needs edgegrasp::hal_canopen and
-// edgegrasp::hal_sim.
+// The fixtures of the CANopen tests (tests/hal/canopen). CanBusFixture: a master and a scripted
+// node on the in-memory bus in virtual time (the gripper driver's test, which builds its own
+// SDO client inside the driver). SdoBusFixture adds an SDO client for node 0x0A with a 100 ms
+// timeout and the two steps the SDO-level tests script with: sent() (the next frame the master
+// put on the bus, in candump form) and reply() (a frame from the node, fed to the client). Needs
+// edgegrasp::hal_canopen and edgegrasp::hal_sim.
 
 #include <gtest/gtest.h>
 
@@ -20,12 +21,16 @@
 
 namespace edgegrasp::test_support {
 
-class SdoBusFixture : public ::testing::Test {
+class CanBusFixture : public ::testing::Test {
  protected:
   hal::VirtualClock clock;
   hal::sim::MemoryCanNetwork net{clock};
   std::unique_ptr<hal::sim::MemoryCanPort> master = net.attach();
   std::unique_ptr<hal::sim::MemoryCanPort> node = net.attach();
+};
+
+class SdoBusFixture : public CanBusFixture {
+ protected:
   hal::canopen::Transmitter tx{*master};
   hal::canopen::SdoClient sdo{tx, 0x0A, std::chrono::milliseconds{100}};
 
