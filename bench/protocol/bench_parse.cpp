@@ -9,6 +9,7 @@
 #include "common/ratio_reporter.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/parser.hpp"
+#include "edgegrasp/test_support/latent_frame.hpp"
 
 namespace ep = edgegrasp::protocol;
 
@@ -19,15 +20,8 @@ constexpr std::size_t kChunk = 16 * 1024;
 std::vector<std::uint8_t> latent_stream(std::size_t payload_bytes, std::size_t frames) {
   std::vector<std::uint8_t> out;
   for (std::uint32_t i = 0; i < frames; ++i) {
-    ep::Frame f;
-    f.scheme = ep::Scheme::kLatent;
-    f.channels = 16;
-    f.height = 30;
-    f.width = 40;
-    f.image_height = 240;
-    f.image_width = 320;
-    f.scale = 0.5f;
-    f.data.assign(payload_bytes, static_cast<std::uint8_t>(i));
+    const ep::Frame f = edgegrasp::test_support::latent_frame(
+        std::vector<std::uint8_t>(payload_bytes, static_cast<std::uint8_t>(i)));
     ep::encode(ep::Envelope{i + 1, f}, out);
   }
   return out;

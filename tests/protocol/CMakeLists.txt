@@ -7,4 +7,5 @@ edgegrasp_add_test(protocol_crc32c_test SOURCES crc32c_test.cpp LIBS edgegrasp::
 edgegrasp_add_test(protocol_roundtrip_test SOURCES roundtrip_test.cpp LIBS protocol_test_support)
 edgegrasp_add_test(protocol_golden_test SOURCES golden_test.cpp LIBS protocol_test_support)
 edgegrasp_add_test(protocol_corruption_test SOURCES corruption_test.cpp LIBS protocol_test_support)
-edgegrasp_add_test(protocol_parser_test SOURCES parser_test.cpp LIBS protocol_test_support)
+edgegrasp_add_test(protocol_parser_test SOURCES parser_test.cpp
+                   LIBS protocol_test_support edgegrasp::test_support)

@@ -6,6 +6,7 @@
 
 #include "edgegrasp/protocol/crc32c.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
+#include "edgegrasp/test_support/latent_frame.hpp"
 #include "sample_messages.hpp"
 
 namespace ep = edgegrasp::protocol;
@@ -165,17 +166,9 @@ TEST(ProtocolParser, ValidCrcBadFields_IsBadField) {
 
 namespace {
 ep::Frame sample_frame(std::size_t data_bytes) {
-  ep::Frame f;
-  f.scheme = ep::Scheme::kLatent;
-  f.channels = 16;
-  f.height = 30;
-  f.width = 40;
-  f.image_height = 240;
-  f.image_width = 320;
-  f.scale = 0.5f;
-  f.data.resize(data_bytes);
-  for (std::size_t i = 0; i < data_bytes; ++i) f.data[i] = static_cast<std::uint8_t>(i * 7);
-  return f;
+  std::vector<std::uint8_t> data(data_bytes);
+  for (std::size_t i = 0; i < data_bytes; ++i) data[i] = static_cast<std::uint8_t>(i * 7);
+  return edgegrasp::test_support::latent_frame(std::move(data));
 }
 bool points_into(std::span<const std::uint8_t> part, std::span<const std::uint8_t> whole) {
   return !part.empty() && part.data() >= whole.data() &&
