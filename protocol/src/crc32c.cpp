@@ -310,14 +310,16 @@ EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* 
   return update_hw(static_cast<std::uint32_t>(c), src + at, n - at);
 }
 
-// The fold's tail below 64 bytes is serial (a 16-byte fold each, then the CRC instruction), ~10 ns
-// at 1.2 KB; so the n mod 64 bytes at the front go through the CRC instruction from `crc` while the
+// The fold's tail below 64 bytes is serial (a 16-byte fold each, then the CRC instruction): at
+// 1200 bytes (48 over) 29.4 ns in all against 26.6 ns this way; so the n mod 64 bytes at the front go through the CRC instruction from `crc` while the
 // fold runs from 0 over the rest, and the two meet with one multiply (as in update_3way). Above
 // 3 KiB (the shift table) the head is simply taken first.
 EDGEGRASP_FOLD_TARGET std::uint32_t update_fold(std::uint32_t crc, const std::uint8_t* p,
                                                 std::size_t n) {
   const std::size_t head = n % 64;
-  if (n < kMinFoldBytes + head || head == 0) return fold<false>(crc, p, nullptr, n);
+  // Below 32 bytes the serial tail (one 16-byte fold, a few CRC steps) costs less than the merge
+  // (a 4 MiB stream of 1232-byte slices: 27.2 ns folded whole, 28.0 with the head merged).
+  if (n < kMinFoldBytes + head || head < 32) return fold<false>(crc, p, nullptr, n);
   const std::size_t body = n - head;
   if (body / 8 > kShiftWords) return fold<false>(update_hw(crc, p, head), p + head, nullptr, body);
   const std::uint32_t head_crc = update_hw(crc, p, head);
@@ -336,10 +338,13 @@ EDGEGRASP_FOLD_TARGET std::uint32_t copy_fold(std::uint32_t crc, const std::uint
 // at most kMaxStreamSteps steps (the shift table); the fold takes the rest of a longer input.
 constexpr std::size_t kStepBytes = 256 + 3 * 8 * kStepWords;  // 376
 constexpr std::size_t kMaxStreamSteps = kShiftWords / (3 * kStepWords);
-constexpr std::size_t kMinInterleavedBytes = 320 + kStepBytes;  // one step with streams
+// From 696 bytes (one step) it is correct; it pays from about 2 KiB (a 4 MiB stream of 1232-byte
+// slices: 28.6 ns each interleaved, 27.2 folded; 4 KiB: 59 against 72 ns).
+constexpr std::size_t kMinStreamsBytes = 320 + kStepBytes;
+constexpr std::size_t kMinInterleavedBytes = 2048;
 EDGEGRASP_FOLD_TARGET std::uint32_t update_interleaved(std::uint32_t crc, const std::uint8_t* p,
                                                        std::size_t n) {
-  if (n < kMinInterleavedBytes) return update_fold(crc, p, n);
+  if (n < kMinStreamsBytes) return update_fold(crc, p, n);
   // n - 376·steps >= 320 leaves the fold >= 256 + 256·steps bytes: a main-loop pass per step.
   const std::size_t steps = std::min((n - 320) / kStepBytes, kMaxStreamSteps);
   const std::size_t stream_bytes = 3 * 8 * kStepWords * steps;
@@ -365,6 +370,7 @@ EDGEGRASP_FOLD_TARGET std::uint32_t update_best_fold(std::uint32_t crc, const st
                                                      std::size_t n) {
   if (n < kMin3WayBytes) return update_hw(crc, p, n);
   if (n < kMinFoldBytes) return update_3way(crc, p, n);
+  if (n < kMinInterleavedBytes) return update_fold(crc, p, n);
   return update_interleaved(crc, p, n);
 }
 #undef EDGEGRASP_FOLD_TARGET

@@ -25,7 +25,7 @@ std::uint32_t crc32c_copy(std::span<const std::uint8_t> src, std::uint8_t* dst,
 
 // The implementations behind crc32c(), for tests and benchmarks that force one. crc32c() picks
 // by CPU and length: on x86-64 with AVX-512 one chain below 64 bytes, three-way below 256, the
-// fold from 256, interleaved with three chains from 696; with SSE4.2 and PCLMUL alone one chain
+// fold from 256, interleaved with three chains from 2 KiB; with SSE4.2 and PCLMUL alone one chain
 // below 64 bytes, then three-way.
 enum class Crc32cPath {
   kPortable,     // slice-by-8 tables: every CPU (armhf has nothing else)
