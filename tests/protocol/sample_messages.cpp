@@ -2,6 +2,8 @@
 
 #include <numbers>
 
+#include "edgegrasp/test_support/latent_frame.hpp"
+
 namespace edgegrasp::protocol::testing {
 
 std::string golden_path(const std::string& stem) {
@@ -22,16 +24,8 @@ std::vector<std::pair<std::string, Envelope>> golden_messages() {
   v.emplace_back("hello_ack_refused",
                  Envelope{1, HelloAck{ErrorCode::kUnknownModel, 0, 0, 0, "unknown model"}});
 
-  Frame latent;
+  Frame latent = test_support::latent_frame({0x00, 0x01, 0x02, 0x03, 0xFC, 0xFD, 0xFE, 0xFF});
   latent.capture_us = 1'700'000'000'000'000ull;
-  latent.scheme = Scheme::kLatent;
-  latent.channels = 16;
-  latent.height = 30;
-  latent.width = 40;
-  latent.image_height = 240;
-  latent.image_width = 320;
-  latent.scale = 0.5f;
-  latent.data = {0x00, 0x01, 0x02, 0x03, 0xFC, 0xFD, 0xFE, 0xFF};
   v.emplace_back("frame_latent", Envelope{2, latent});
 
   Frame raw;
