@@ -311,9 +311,10 @@ EDGEGRASP_FOLD_TARGET std::uint32_t fold(std::uint32_t crc, const std::uint8_t* 
 }
 
 // The fold's tail below 64 bytes is serial (a 16-byte fold each, then the CRC instruction): at
-// 1200 bytes (48 over) 29.4 ns in all against 26.6 ns this way; so the n mod 64 bytes at the front go through the CRC instruction from `crc` while the
-// fold runs from 0 over the rest, and the two meet with one multiply (as in update_3way). Above
-// 3 KiB (the shift table) the head is simply taken first.
+// 1200 bytes (48 over) 29.4 ns in all against 26.6 ns this way; so the n mod 64 bytes at the front
+// go through the CRC instruction from `crc` while the fold runs from 0 over the rest, and the two
+// meet with one multiply (as in update_3way). Above 3 KiB (the shift table) the head is simply
+// taken first.
 EDGEGRASP_FOLD_TARGET std::uint32_t update_fold(std::uint32_t crc, const std::uint8_t* p,
                                                 std::size_t n) {
   const std::size_t head = n % 64;
