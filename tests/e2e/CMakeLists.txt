@@ -6,7 +6,7 @@ if(NOT (TARGET edgegrasp-server AND TARGET edgegrasp-encode))
   return()
 endif()
 edgegrasp_add_test(e2e_server_test SOURCES server_e2e_test.cpp
-  LIBS edgegrasp::link edgegrasp::server_infer)
+  LIBS edgegrasp::link edgegrasp::server_infer edgegrasp::test_support)
 add_dependencies(e2e_server_test edgegrasp-server edgegrasp-encode)
 find_program(PROMTOOL promtool)
 target_compile_definitions(e2e_server_test PRIVATE
@@ -24,7 +24,7 @@ endif()
 if(TARGET edgegrasp-edge)
   find_package(nlohmann_json 3 REQUIRED)
   edgegrasp_add_test(e2e_edge_loop_test SOURCES edge_loop_e2e_test.cpp
-    LIBS edgegrasp::link nlohmann_json::nlohmann_json)
+    LIBS edgegrasp::link nlohmann_json::nlohmann_json edgegrasp::test_support)
   add_dependencies(e2e_edge_loop_test edgegrasp-server edgegrasp-edge)
   target_compile_definitions(e2e_edge_loop_test PRIVATE
     EDGEGRASP_SERVER_BIN="$<TARGET_FILE:edgegrasp-server>"

@@ -26,7 +26,7 @@ const std::string kSrc = EDGEGRASP_SOURCE_DIR;
 class EdgeProcess {
  public:
   EdgeProcess(std::uint16_t port, const std::string& name, std::vector<std::string> extra) {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     log_ = work_dir() / (name + ".jsonl");
     err_ = work_dir() / (name + ".err");
     std::vector<std::string> args = {EDGEGRASP_EDGE_BIN,

@@ -19,7 +19,6 @@
 #include <iterator>
 #include <thread>
 
-#include "../server/net/test_pki.hpp"
 #include "edgegrasp/link/connection.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/header.hpp"
@@ -28,6 +27,7 @@
 #include "edgegrasp/server/infer/frame_input.hpp"
 #include "edgegrasp/server/infer/image_batch.hpp"
 #include "edgegrasp/server/infer/latent_decoder.hpp"
+#include "edgegrasp/test_support/test_pki.hpp"
 #include "server_process.hpp"
 
 namespace fs = std::filesystem;
@@ -170,7 +170,7 @@ TEST(E2E, Latents_RealRobotsOverTlsGetGrasps) {
 // protocol byte back; the same s_client with a deployment certificate completes TLS 1.3.
 TEST(E2E, Tls_IndependentClientsWithoutValidCertificateRefused) {
   ServerProcess server;
-  const auto& pki = edgegrasp::test::test_pki_dir();
+  const auto& pki = edgegrasp::test_support::test_pki_dir();
 
   const auto good = server.s_client("-tls1_3 -cert " + pki + "/devices/robot-1.crt -key " + pki +
                                     "/devices/robot-1.key");
@@ -310,7 +310,7 @@ TEST(E2E, DemoClient_EncodesScenesSendsThemAndDrawsTheGrasps) {
                     fs::copy_options::overwrite_existing);
     }
   }
-  const auto& pki = edgegrasp::test::test_pki_dir();
+  const auto& pki = edgegrasp::test_support::test_pki_dir();
   const auto [rc, log] = run_capture(
       std::string(EDGEGRASP_DEMO_CLIENT_BIN) + " --port " + std::to_string(server.port()) +
       " --ca " + pki + "/ca.crt --cert " + pki + "/devices/robot-1.crt --key " + pki +

@@ -18,8 +18,8 @@
 #include <utility>
 #include <vector>
 
-#include "../server/net/test_pki.hpp"
 #include "edgegrasp/link/connection.hpp"
+#include "edgegrasp/test_support/test_pki.hpp"
 
 namespace edgegrasp::test {
 
@@ -90,7 +90,7 @@ class ServerProcess {
  public:
   explicit ServerProcess(std::vector<std::string> extra = {}, std::vector<int> codec_points = {0},
                          std::uint16_t port = 0) {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     port_file_ = work_dir() / ("ports-" + std::to_string(++count_));
     log_ = work_dir() / ("server-" + std::to_string(count_) + ".log");
     fs::remove(port_file_);
@@ -147,7 +147,7 @@ class ServerProcess {
   [[nodiscard]] std::uint16_t metrics_port() const { return metrics_port_; }
 
   el::ConnectionOptions client(const std::string& device) const {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     el::ConnectionOptions o;
     o.port = port_;
     o.timeout = 60s;  // first inference under ASan warms LibTorch up
@@ -156,7 +156,7 @@ class ServerProcess {
     return o;
   }
   std::string s_client(const std::string& flags) const {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     return run_capture("timeout 20 openssl s_client -connect 127.0.0.1:" + std::to_string(port_) +
                        " -CAfile " + pki + "/ca.crt -ign_eof " + flags + " < /dev/null")
         .second;

@@ -18,7 +18,7 @@
 #include "edgegrasp/link/connection.hpp"
 #include "edgegrasp/server/net/server.hpp"
 #include "edgegrasp/server/net/tls_config.hpp"
-#include "test_pki.hpp"
+#include "edgegrasp/test_support/test_pki.hpp"
 
 namespace asio = boost::asio;
 namespace ep = edgegrasp::protocol;
@@ -113,7 +113,7 @@ ep::Frame raw_frame(std::uint16_t w = 4, std::uint16_t h = 2) {
 class SessionTest : public ::testing::Test {
  protected:
   void start(bool tls = true) {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     en::ServerConfig cfg;
     cfg.limits = limits_;
     cfg.schemes = ep::scheme_bit(ep::Scheme::kLatent) | ep::scheme_bit(ep::Scheme::kRaw);
@@ -139,7 +139,7 @@ class SessionTest : public ::testing::Test {
     for (auto& t : threads_) t.join();
   }
   el::ConnectionOptions options(const std::string& device, bool tls = true) const {
-    const auto& pki = edgegrasp::test::test_pki_dir();
+    const auto& pki = edgegrasp::test_support::test_pki_dir();
     el::ConnectionOptions o;
     o.port = server_->port();
     o.timeout = 3s;
@@ -241,7 +241,7 @@ TEST_F(SessionTest, Hello_UnknownModelRefusedWithReason) {
 TEST_F(SessionTest, Handshake_CertificateFromAnotherCaRefused) {
   start();
   auto o = options("robot-1");
-  const auto& pki = edgegrasp::test::test_pki_dir();
+  const auto& pki = edgegrasp::test_support::test_pki_dir();
   o.tls->cert_file = pki + "/other-ca/robot-1.crt";
   o.tls->key_file = pki + "/other-ca/robot-1.key";
   // TLS 1.3 reports the client-certificate verdict after the client's handshake has finished,
@@ -257,7 +257,7 @@ TEST_F(SessionTest, Handshake_CertificateFromAnotherCaRefused) {
 TEST_F(SessionTest, Handshake_NoClientCertificateRefused) {
   start();
   auto o = options("robot-1");
-  const auto& pki = edgegrasp::test::test_pki_dir();
+  const auto& pki = edgegrasp::test_support::test_pki_dir();
   o.tls->cert_file = pki + "/server.crt";  // a client context needs some key pair to load;
   o.tls->key_file = pki + "/server.key";   // the server cert is not a clientAuth cert
   EXPECT_THROW(

@@ -1,16 +1,18 @@
 #pragma once
+// The TLS fixture of the e2e tests (tests/e2e) and the server session tests (tests/server/net).
 // Makes a throw-away PKI with scripts/make-certs.sh (the deployment's own tool): CA, server,
 // devices robot-1 / robot-2 / intruder, and a second CA for negative tests. ctest runs each test
 // in its own process, so the PKI is made once into a private folder and renamed into a shared
-// one (rename is atomic: concurrent tests either win or reuse the winner's).
-#include <gtest/gtest.h>
-
+// one (rename is atomic: concurrent tests either win or reuse the winner's). Needs
+// EDGEGRASP_SOURCE_DIR, which edgegrasp_add_test defines for every test.
 #include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 
-namespace edgegrasp::test {
+namespace edgegrasp::test_support {
 
 inline const std::string& test_pki_dir() {
   static const std::string dir = [] {
@@ -30,4 +32,4 @@ inline const std::string& test_pki_dir() {
   return dir;
 }
 
-}  // namespace edgegrasp::test
+}  // namespace edgegrasp::test_support
