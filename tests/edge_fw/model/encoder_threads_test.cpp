@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/edge_fw/model/worker_pool.hpp"
-#include "golden_files.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <cstring>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/protocol/crc32c.hpp"
-#include "golden_files.hpp"
 
 #if EDGEGRASP_TEST_HAVE_OPENSSL
 #include <openssl/sha.h>

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <vector>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "golden_files.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {

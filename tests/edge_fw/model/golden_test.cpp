@@ -9,11 +9,11 @@
 #include <sstream>
 #include <string>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/kernels/requantize.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "golden_files.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {

@@ -5,10 +5,10 @@
 
 #include <vector>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/payload.hpp"
-#include "golden_files.hpp"
 
 namespace efw = edgegrasp::edge_fw;
 namespace ep = edgegrasp::protocol;

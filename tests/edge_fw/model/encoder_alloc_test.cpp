@@ -8,12 +8,12 @@
 #include <memory>
 #include <new>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
-#include "golden_files.hpp"
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};

@@ -1,0 +1,16 @@
+# edge_fw/model: the .egm loader, preprocessing, the graph runner (golden vectors, threads,
+# allocations per frame; the allocation test also covers the send path through codec/).
+edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_model_loader_test SOURCES model_loader_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::protocol)
+find_package(OpenSSL QUIET COMPONENTS Crypto)
+if(OpenSSL_FOUND)
+  target_link_libraries(edge_fw_model_loader_test PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(edge_fw_model_loader_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
+endif()
+edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
+                   LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_graph_runner_test SOURCES graph_runner_test.cpp LIBS edgegrasp::edge_fw)
+# Its own executable: it replaces the global operator new.
+edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)
