@@ -18,7 +18,7 @@ and armhf by construction. Training simulates exactly that arithmetic with fake 
 
 MACs at 320×240 (`mac_count`; latent 30 × 40, 15 × 20 at 1/16, 8 × 10 at 1/32; h_s upsamples to
 the padded 32 × 40 grid and crops before its last conv): h_a 56.8 M, h_s 80.5 M; with the v1
-encoder's 321.9 M the edge runs 459.2 M = 1.43× v1 (the issue's budget: ≤ 1.5×).
+encoder's 321.9 M the edge runs 459.2 M = 1.43× v1 (the budget for v2's edge side: ≤ 1.5×).
 """
 
 from __future__ import annotations

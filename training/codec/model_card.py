@@ -47,7 +47,7 @@ scene): {test}. Plus 32 synthetic grasp scenes (`edgegrasp-scenes --seed 3001 --
 320×240; `training/codec/photos.py`), the images the codec carries in use; they joined the
 training set at step 175 (session 2). Random crops, scales 0.5–1, horizontal flips. The operating
 points moved from Δ = 0.25/0.63/1.59/4.0 to Δ = 1.59/4.0/10/25 at step 4915 (the first set had
-drifted to 0.4–2.6 bpp; the issue asks for ~0.05–1 bpp).
+drifted to 0.4–2.6 bpp; the target is ~0.05–1 bpp).
 """
 
 

@@ -14,8 +14,9 @@ REPO = pathlib.Path(__file__).resolve().parents[2]
 CACHE = REPO / "training" / "data" / "cache"
 
 # name: (count, seed, objects, plate px, table photos: None = procedural, else a texture split of
-# training/render/sources.py). The "photo" sets are the harder generator of the generalisation
-# issue: photographed tables (the training split's photos only) and plate sizes that vary by set.
+# training/render/sources.py). The "photo" sets are the harder generator made to test
+# generalisation: photographed tables (the training split's photos only) and plate sizes that vary
+# by set.
 SETS = {
     "synth_train_few": (1500, 1001, "1-3", 12.0, None),
     "synth_train_clutter": (2500, 1002, "3-10", 12.0, None),

@@ -65,7 +65,7 @@ TEST(DecisionJson, NonFiniteNumbers_AreNull) {
 // Given a selector driven through 10 s of the rate-change simulation, then every decision's JSON
 // is valid, has the documented top-level keys in order, and fits kDecisionJsonMaxBytes.
 TEST(DecisionJson, EverySimulatedDecision_IsValidJson) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   const auto specs = test::specs(options);
   auto selector = Selector::create({}, specs, test::kOriginalAccuracy);
   ASSERT_TRUE(selector);

@@ -32,9 +32,10 @@ struct SimOption {
   double server_s = 0;
 };
 
-/// The options of the issue: RAW, JPEG, four LATENT points, LOCAL; accuracies from the model cards
-/// (models/codec/MODEL_CARD.md, synth_test_single: original 94 %, points 96/91/93/79 %).
-inline std::vector<SimOption> issue_options() {
+/// The seven options the selector chooses from: RAW, JPEG, four LATENT points, LOCAL; accuracies
+/// from the model cards (models/codec/MODEL_CARD.md, synth_test_single: original 94 %, points
+/// 96/91/93/79 %).
+inline std::vector<SimOption> offload_options() {
   auto make = [](const char* name, Scheme scheme, double accuracy, double bytes, double edge_ms,
                  double server_ms) {
     SimOption o;

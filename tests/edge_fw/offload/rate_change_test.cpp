@@ -1,6 +1,6 @@
-// The issue's target: after the uplink rate changes mid-run, AUTO follows within 2 s, without
-// flapping, at the frame rates the pipeline reaches (10–30 frames/s), in a deterministic
-// simulation of the link (link_sim.hpp).
+// The selector's target (edge_fw/offload/README.md): after the uplink rate changes mid-run, AUTO
+// follows within 2 s, without flapping, at the frame rates the pipeline reaches (10–30 frames/s),
+// in a deterministic simulation of the link (link_sim.hpp).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -45,13 +45,13 @@ void PrintTo(const RateChange& c, std::ostream* os) {
 
 class RateChangeTest : public ::testing::TestWithParam<std::tuple<RateChange, double>> {};
 
-// Given the issue's options on a link at rate A for 8 s, when the rate becomes B, then within 2 s
-// the current option is the one best at B and stays so to the end (6 s later), and the current
+// Given the seven offload options on a link at rate A for 8 s, when the rate becomes B, then within
+// 2 s the current option is the one best at B and stays so to the end (6 s later), and the current
 // option did not change in the 5 s before the change (settled, no flapping).
 TEST_P(RateChangeTest, RateChanges_FollowsWithinTwoSecondsWithoutFlapping) {
   const RateChange& c = std::get<0>(GetParam());
   const double fps = std::get<1>(GetParam());
-  std::vector<test::SimOption> options = test::issue_options();
+  std::vector<test::SimOption> options = test::offload_options();
   if (c.l2_and_local_only) {
     options = {options[index_of(options, "latent2")], options[index_of(options, "local")]};
   }
@@ -127,7 +127,7 @@ INSTANTIATE_TEST_SUITE_P(
 // other (38 + 15000/R ≈ 72 + 1200/R ms), when 20 s of jittered frames run, then the current
 // option changes at most once after the first 3 s.
 TEST(RateChange, NearEqualOptions_DoNotFlap) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   const auto specs = test::specs(options);
   auto selector = Selector::create({}, specs, test::kOriginalAccuracy);
   ASSERT_TRUE(selector);
@@ -141,7 +141,7 @@ TEST(RateChange, NearEqualOptions_DoNotFlap) {
 // Given the same near-equal point reached by a change from 50 Mbit/s, then the selector moves at
 // most twice after the change and not at all in its last 4 s.
 TEST(RateChange, ChangeToNearEqualRate_SettlesWithoutFlapping) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   const auto specs = test::specs(options);
   auto selector = Selector::create({}, specs, test::kOriginalAccuracy);
   ASSERT_TRUE(selector);

@@ -40,11 +40,11 @@ TEST(SelectorAllocations, Counter_SeesAllocations) {
   EXPECT_GE(g_allocations.load() - before, 2u);
 }
 
-// Given a selector over the issue's seven options, when 1000 frames run every per-frame call
+// Given a selector over the seven offload options, when 1000 frames run every per-frame call
 // (decide, write complete, write pending, TCP_INFO, PONG, result, JSON into a stack buffer), then
 // operator new is never called.
 TEST(SelectorAllocations, FramesAfterCreate_AllocateNothing) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   const auto specs = test::specs(options);
   auto selector = Selector::create({}, specs, test::kOriginalAccuracy);
   ASSERT_TRUE(selector);

@@ -25,7 +25,7 @@ Selector make(const std::vector<OptionSpec>& specs, double original = test::kOri
 }
 
 TEST(Selector, Create_RejectsInvalidOptions) {
-  const auto good = test::specs(test::issue_options());
+  const auto good = test::specs(test::offload_options());
   std::string error;
   EXPECT_FALSE(Selector::create({}, {}, 0.9, &error));
   EXPECT_NE(error.find("option count"), std::string::npos);
@@ -57,7 +57,7 @@ TEST(Selector, Create_RejectsInvalidOptions) {
 // latent2 with reason initial, and reports the priors and each option's prediction
 // (bytes/rate + rtt + edge + server; LOCAL: its compute only).
 TEST(Selector, FirstDecision_IsTheBestEligibleAndReportsItsInputs) {
-  Selector s = make(test::specs(test::issue_options()));
+  Selector s = make(test::specs(test::offload_options()));
   const Decision d = s.decide(at(0));
   EXPECT_EQ(d.seq, 1u);
   EXPECT_EQ(d.option, kLatent2);
@@ -83,7 +83,7 @@ TEST(Selector, FirstDecision_IsTheBestEligibleAndReportsItsInputs) {
 // Given a 10 s run at 1 Mbit/s, then the fastest option (latent3, 79 % accurate) and latent1
 // (91 %) are never used, not even as probes: the accuracy constraint excludes them.
 TEST(Selector, AccuracyConstraint_NeverUsesAnOptionBelowTheMargin) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   Selector s = make(test::specs(options));
   test::SimConfig c;
   c.duration_s = 10;
@@ -96,7 +96,7 @@ TEST(Selector, AccuracyConstraint_NeverUsesAnOptionBelowTheMargin) {
 
 // Given a margin of 0.2 instead, then latent3 (380 B) is eligible and, at 1 Mbit/s, chosen.
 TEST(Selector, WiderAccuracyMargin_AdmitsTheSmallestPoint) {
-  const auto options = test::issue_options();
+  const auto options = test::offload_options();
   SelectorConfig config;
   config.accuracy_margin = 0.2;
   Selector s = make(test::specs(options), test::kOriginalAccuracy, config);
@@ -106,7 +106,7 @@ TEST(Selector, WiderAccuracyMargin_AdmitsTheSmallestPoint) {
 // Given an original accuracy of 0.99 no option comes within 0.02 of, then the selector falls
 // back to the most accurate option (latent0, 96 %) and every decision says so.
 TEST(Selector, NothingEligible_FallsBackToTheMostAccurateAndSaysSo) {
-  Selector s = make(test::specs(test::issue_options()), 0.99);
+  Selector s = make(test::specs(test::offload_options()), 0.99);
   for (int i = 0; i < 60; ++i) {
     const Decision d = s.decide(at(i / 30.0));
     EXPECT_EQ(d.option, kLatent0);
@@ -155,7 +155,7 @@ TEST(Selector, Probes_AtThePeriodOnEachNonCurrentOption_CurrentUnchanged) {
 // Given latent0 and latent2 where latent0 has more bytes and more compute, then latent0 can
 // never be predicted better and is never probed.
 TEST(Selector, DominatedOption_IsNeverProbed) {
-  auto specs = test::specs(test::issue_options());
+  auto specs = test::specs(test::offload_options());
   specs = {specs[kLatent0], specs[kLatent2]};
   Selector s = make(specs);
   for (int i = 0; i < 150; ++i) {
@@ -169,7 +169,7 @@ TEST(Selector, DominatedOption_IsNeverProbed) {
 // when it comes back, the selector returns to a network option at once (LOCAL's 400 ms is more
 // than twice latent2's prediction).
 TEST(Selector, LinkDown_SwitchesToLocalAtOnceAndBackWhenUp) {
-  Selector s = make(test::specs(test::issue_options()));
+  Selector s = make(test::specs(test::offload_options()));
   ASSERT_EQ(s.decide(at(0)).option, kLatent2);
   s.set_link_up(false);
   const Decision down = s.decide(at(0.03));
@@ -187,7 +187,7 @@ TEST(Selector, LinkDown_SwitchesToLocalAtOnceAndBackWhenUp) {
 // Given a board without the local detector, when the link goes down, then nothing is available:
 // the decision falls back to the most accurate option and says so.
 TEST(Selector, LinkDownWithoutLocal_FallsBack) {
-  auto specs = test::specs(test::issue_options());
+  auto specs = test::specs(test::offload_options());
   specs.pop_back();
   Selector s = make(specs);
   s.decide(at(0));
@@ -198,7 +198,7 @@ TEST(Selector, LinkDownWithoutLocal_FallsBack) {
 }
 
 TEST(Selector, UnavailableOption_IsLeftAtOnce) {
-  Selector s = make(test::specs(test::issue_options()));
+  Selector s = make(test::specs(test::offload_options()));
   ASSERT_EQ(s.decide(at(0)).option, kLatent2);
   s.set_available(kLatent2, false);
   const Decision d = s.decide(at(0.03));
@@ -212,7 +212,7 @@ TEST(Selector, UnavailableOption_IsLeftAtOnce) {
 // JPEG 30 % better it switches (switch_better) as soon as the edge-compute estimate, moving at its
 // 1 s half-life, makes the gain exceed 10 % (about 0.25 s).
 TEST(Selector, EdgeComputeFeedback_HysteresisHoldsFivePercentAndSwitchesOnThirty) {
-  auto specs = test::specs(test::issue_options());
+  auto specs = test::specs(test::offload_options());
   specs = {specs[kJpeg], specs[kLatent2]};  // jpeg 168 ms, latent2 91.6 ms at the priors
   SelectorConfig config;
   config.probes.period = Duration::zero();  // isolate the switching rule
@@ -246,7 +246,7 @@ TEST(Selector, EdgeComputeFeedback_HysteresisHoldsFivePercentAndSwitchesOnThirty
 // Given PONGs and TCP_INFO, then the decision's RTT follows them and a delivery rate becomes the
 // throughput; frame results replace the option's priors.
 TEST(Selector, Measurements_ShowInTheNextDecision) {
-  Selector s = make(test::specs(test::issue_options()));
+  Selector s = make(test::specs(test::offload_options()));
   s.on_rtt(at(0), std::chrono::milliseconds(8));
   TcpInfoSample info;
   info.delivery_rate_bytes_per_s = 2e6;
@@ -270,7 +270,7 @@ TEST(Selector, Measurements_ShowInTheNextDecision) {
 
 // RAW and JPEG q90 on a link whose app-limited delivery rate says 100 MB/s, RTT 1 ms, no probes.
 Selector token_bucket_selector() {
-  auto specs = test::specs(test::issue_options());
+  auto specs = test::specs(test::offload_options());
   specs = {specs[kRaw], specs[kJpeg]};
   SelectorConfig config;
   config.probes.period = Duration::zero();
@@ -327,7 +327,7 @@ TEST(Selector, OwnTransferTime_BoundsEveryOptionWithMoreBytes) {
 // Given a result that reports only the bytes (compute times and latency left "not measured"),
 // then the option's compute estimates keep their priors and the model gets no observation.
 TEST(Selector, UnmeasuredResultFields_LeaveTheEstimatesAlone) {
-  Selector s = make(test::specs(test::issue_options()));
+  Selector s = make(test::specs(test::offload_options()));
   const Decision d = s.decide(at(0));
   FrameResult r;
   r.bytes_sent = 1000;
