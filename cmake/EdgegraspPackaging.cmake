@@ -101,10 +101,6 @@ macro(_edgegrasp_packaging_rules)
     execute_process(COMMAND gzip -9n -f "${_eg_changelog}")
     install(FILES "${_eg_src}/deploy/debian/copyright" "${_d}/changelog.gz"
             DESTINATION share/doc/${_p} COMPONENT ${_c})
-    if(EXISTS "${_eg_src}/deploy/debian/${_p}.lintian-overrides")
-      install(FILES "${_eg_src}/deploy/debian/${_p}.lintian-overrides"
-              DESTINATION share/lintian/overrides RENAME ${_p} COMPONENT ${_c})
-    endif()
   endforeach()
 
   # ---- CPack -----------------------------------------------------------------------------------

@@ -1,7 +1,6 @@
 find_package(CLI11 REQUIRED)
-if(NOT TARGET edgegrasp::detect)
-  message(STATUS "edgegrasp-server needs detect/; not built")
-  return()
+if(NOT TARGET edgegrasp::detect)  # the root adds detect/ before server/ whenever it adds server/
+  message(FATAL_ERROR "edgegrasp-server needs edgegrasp::detect (detect/), which is missing")
 endif()
 add_executable(edgegrasp-server main.cpp)
 target_link_libraries(edgegrasp-server PRIVATE

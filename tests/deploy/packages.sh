@@ -3,7 +3,7 @@
 #   contents   dpkg-deb --contents: exact list of (mode, owner, path) = tests/deploy/expected/
 #   info       Package, Architecture, Depends, conffiles
 #   elf        every ELF file is for the package's architecture
-#   lintian    no errors (tests/deploy/lintian.md explains the warnings left)
+#   lintian    no errors (deploy/PACKAGING.md, "lintian", explains the warnings left)
 #   apt        apt-get --simulate install of the package with its Depends, per architecture
 #   smoke      from dpkg -x: the server from its shipped config and models answers /readyz 200;
 #              the arm64 edge under qemu-aarch64 sends frames over TLS that are answered

@@ -2,8 +2,8 @@
 # (deploy/haproxy/run-fleet.sh), three edgegrasp-edge robots, kill -9 of one server mid-stream,
 # then its restart. Python (Debian's pytest); skips itself when haproxy is not installed.
 if(NOT (TARGET edgegrasp-server AND TARGET edgegrasp-edge))
-  message(STATUS "tests/failover: needs edgegrasp-server and edgegrasp-edge; skipped")
-  return()
+  message(FATAL_ERROR "tests/failover: needs edgegrasp-server and edgegrasp-edge "
+                      "(tests/ adds this part only where the server is built)")
 endif()
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=address")
   set(_failover_sanitized 1)

@@ -3,8 +3,8 @@
 # edgegrasp-edge (--insecure) on loopback, and a TLS capture decrypted with a key log file.
 # Debian's python3 with pytest; skips itself when tshark is missing, and its capturing parts skip
 # when dumpcap is missing or may not capture on lo.
-if(NOT TARGET edgegrasp-server)
-  return()
+if(NOT TARGET edgegrasp-server)  # tests/ adds this part only where the server is built
+  message(FATAL_ERROR "tests/wireshark: edgegrasp-server is missing (EDGEGRASP_BUILD_SERVER is on)")
 endif()
 set(_wireshark_env
   "EDGEGRASP_SERVER_BIN=$<TARGET_FILE:edgegrasp-server>"
