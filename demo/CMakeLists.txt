@@ -4,7 +4,7 @@
 find_package(CLI11 REQUIRED)
 if(NOT (TARGET edgegrasp::edge_fw AND TARGET edgegrasp::link AND
         TARGET edgegrasp_detect_tools))
-  message(STATUS "edgegrasp-demo-client needs edge_fw, server/client and the detect tools; skipped")
+  message(STATUS "edgegrasp-demo-client needs edge_fw, link and the detect tools; skipped")
   return()
 endif()
 add_executable(edgegrasp-demo-client edgegrasp_demo_client.cpp)
