@@ -26,7 +26,7 @@
 #include <thread>
 
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/link/robot_link.hpp"
 
@@ -219,24 +219,24 @@ int main(int argc, char** argv) {
     if (b == std::string::npos) b = o.devices_csv.size();
     if (b > a) s.devices.push_back(o.devices_csv.substr(a, b - a));
   }
-  // The robot's side of the model: the edge firmware's loader, and its encoder's plan for the
-  // latent shape of this image size.
+  // The robot's side of the model: the edge firmware's loader, and the latent shape of this image
+  // size as its encoder would plan it (no encoder, arena or packed weights needed).
   const auto loaded = efw::model::load_model_file(o.egm);
   if (!loaded) {
     fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.error().describe());
     return 2;
   }
   const auto& model = *loaded;
-  const auto plan = efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa());
-  if (!plan) {
-    fmt::print(stderr, "cannot plan the encoder for {}x{}: {}\n", o.height, o.width,
-               plan.error().describe());
+  const auto latent_shape = efw::model::plan_latent_shape(model, o.height, o.width);
+  if (!latent_shape) {
+    fmt::print(stderr, "cannot plan the latent for {}x{}: {}\n", o.height, o.width,
+               latent_shape.error().describe());
     return 2;
   }
   std::ifstream lf(o.latent, std::ios::binary);
   const std::vector<std::uint8_t> latent{std::istreambuf_iterator<char>(lf),
                                          std::istreambuf_iterator<char>()};
-  s.frame = efw::codec::latent_frame(model, plan->latent_shape(), o.height, o.width, latent);
+  s.frame = efw::codec::latent_frame(model, *latent_shape, o.height, o.width, latent);
   efw::codec::announce_latent(model, s.hello_template);
 
   s.start = Clock::now();

@@ -90,31 +90,77 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
                  "threads " + std::to_string(options.threads) + " outside 1.." +
                      std::to_string(kMaxThreads)};
   }
+  auto shapes = plan_tensor_shapes(model, height, width);
+  if (!shapes) return shapes.error();
   GraphRunner r;
   r.height_ = height;
   r.width_ = width;
   r.isa_ = isa;
   r.threads_ = options.threads;
   r.measured_fallback_ = options.measured_fallback;
-  const std::int32_t f = model.downsample;
-  const bool pad = model.pad_rule == PadRule::kReplicateToMultiple;
   r.tensors_.resize(model.tensors.size());
-  r.tensors_[0].shape = {pad ? (height + f - 1) / f * f : height,
-                         pad ? (width + f - 1) / f * f : width, 3};
-  if (auto refused = r.plan_steps(model)) return std::move(*refused);
+  for (std::size_t t = 0; t < r.tensors_.size(); ++t) r.tensors_[t].shape = (*shapes)[t];
+  r.plan_steps(model);
   r.plan_arena(options.plan);
   r.pack_weights(model);
   r.plan_split(options);
   return r;
 }
 
-// Every op's shapes in op order (the loader guarantees every input is written before it is
-// read), its packed-weight block, the kernels' largest scratch and the MAC count.
-std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
+Result<std::vector<TensorShape>> plan_tensor_shapes(const ModelFile& model, std::int32_t height,
+                                                    std::int32_t width) {
+  if (height < 1 || width < 1 || height > 8192 || width > 8192) {
+    return Error{ErrorCode::kInvalidArgument, "arguments",
+                 "input size " + size_text(height, width) + " outside 1..8192"};
+  }
+  std::vector<TensorShape> shapes(model.tensors.size());
+  const std::int32_t f = model.downsample;
+  const bool pad = model.pad_rule == PadRule::kReplicateToMultiple;
+  shapes[0] = {pad ? (height + f - 1) / f * f : height, pad ? (width + f - 1) / f * f : width, 3};
+  // In op order: the loader guarantees every input is written before it is read.
+  for (std::size_t i = 0; i < model.ops.size(); ++i) {
+    const std::string where = "op " + std::to_string(i);
+    if (const auto* conv = std::get_if<ConvOp>(&model.ops[i])) {
+      kernels::Conv2dParams p = conv->params;
+      const TensorShape in = shapes[conv->in_tensor];
+      p.in_h = in.h;
+      p.in_w = in.w;
+      const std::int32_t oh = kernels::conv2d_out_h(p);
+      const std::int32_t ow = kernels::conv2d_out_w(p);
+      if (oh < 1 || ow < 1) {
+        return Error{ErrorCode::kUnsupportedShape, where,
+                     "output of a " + size_text(in.h, in.w) + " input would be empty"};
+      }
+      if (!kernels::conv2d_is_valid(p, conv->views())) {
+        return Error{ErrorCode::kUnsupportedShape, where, "parameters not valid for the kernels"};
+      }
+      shapes[conv->out_tensor] = {oh, ow, p.out_ch};
+    } else {
+      const auto& add = std::get<AddOp>(model.ops[i]);
+      const TensorShape a = shapes[add.in1_tensor];
+      const TensorShape b = shapes[add.in2_tensor];
+      if (a.h != b.h || a.w != b.w || a.c != b.c) {
+        return Error{ErrorCode::kUnsupportedShape, where, "ADD inputs have different shapes"};
+      }
+      shapes[add.out_tensor] = a;
+    }
+  }
+  return shapes;
+}
+
+Result<TensorShape> plan_latent_shape(const ModelFile& model, std::int32_t height,
+                                      std::int32_t width) {
+  auto shapes = plan_tensor_shapes(model, height, width);
+  if (!shapes) return shapes.error();
+  return (*shapes)[model.latent_op().out_tensor];
+}
+
+// Every op's step over the planned shapes (plan_tensor_shapes): its parameters at those sizes,
+// its packed-weight block, the kernels' largest scratch and the MAC count.
+void GraphRunner::plan_steps(const ModelFile& model) {
   std::size_t packed_total = 0;
   for (std::size_t i = 0; i < model.ops.size(); ++i) {
     Step s{};
-    const std::string where = "op " + std::to_string(i);
     if (const auto* conv = std::get_if<ConvOp>(&model.ops[i])) {
       s.is_conv = true;
       s.conv.params = conv->params;
@@ -123,16 +169,6 @@ std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
       s.conv.params.in_w = in.w;
       s.conv.in = conv->in_tensor;
       s.conv.out = conv->out_tensor;
-      const std::int32_t oh = kernels::conv2d_out_h(s.conv.params);
-      const std::int32_t ow = kernels::conv2d_out_w(s.conv.params);
-      if (oh < 1 || ow < 1) {
-        return Error{ErrorCode::kUnsupportedShape, where,
-                     "output of a " + size_text(in.h, in.w) + " input would be empty"};
-      }
-      if (!kernels::conv2d_is_valid(s.conv.params, conv->views())) {
-        return Error{ErrorCode::kUnsupportedShape, where, "parameters not valid for the kernels"};
-      }
-      tensors_[conv->out_tensor].shape = {oh, ow, s.conv.params.out_ch};
       s.conv.packed_offset = packed_total;
       s.conv.packed_size = kernels::conv2d_packed_bytes(s.conv.params, isa_);
       packed_total += align_up(s.conv.packed_size);
@@ -142,18 +178,11 @@ std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
       const auto& add = std::get<AddOp>(model.ops[i]);
       s.is_conv = false;
       s.add = {add.params, add.in1_tensor, add.in2_tensor, add.out_tensor};
-      const TensorShape a = tensors_[add.in1_tensor].shape;
-      const TensorShape b = tensors_[add.in2_tensor].shape;
-      if (a.h != b.h || a.w != b.w || a.c != b.c) {
-        return Error{ErrorCode::kUnsupportedShape, where, "ADD inputs have different shapes"};
-      }
-      tensors_[add.out_tensor].shape = a;
     }
     steps_.push_back(s);
   }
   latent_ = model.latent_op().out_tensor;
   packed_size_ = packed_total;
-  return std::nullopt;
 }
 
 // Places every tensor in the arena (first fit, in op order) and the scratch after them.

@@ -76,3 +76,27 @@ TEST(LatentFrame, ViewBorrowsTheBitstreamAndEncodesLikeTheOwningFrame) {
   (void)ep::encode(ep::EnvelopeView{7, v}, wire);
   EXPECT_EQ(wire, ep::encode(ep::Envelope{7, owned}));
 }
+
+// Given a HELLO that already offers JPEG, announcing the golden model adds the LATENT bit (JPEG
+// kept) and sets the model id, latent channels and downsample from the model file, leaves the
+// device id and versions alone, and the HELLO passes SPEC §5.1's field rules.
+TEST(LatentFrame, AnnounceLatent_SetsTheLatentFieldsAndKeepsTheOtherSchemes) {
+  std::vector<std::uint8_t> bytes;
+  const auto m = golden_model(bytes);
+  ep::Hello hello;
+  hello.device_id = "robot-1";
+  hello.schemes = ep::scheme_bit(ep::Scheme::kJpeg);
+  const ep::Hello before = hello;
+  efw::codec::announce_latent(m, hello);
+  EXPECT_EQ(hello.schemes, ep::scheme_bit(ep::Scheme::kJpeg) | ep::scheme_bit(ep::Scheme::kLatent));
+  EXPECT_EQ(hello.model_id, efw::codec::wire_model_id(m));
+  EXPECT_EQ(hello.latent_channels, m.latent_channels());
+  EXPECT_GT(hello.latent_channels, 0);
+  EXPECT_EQ(hello.downsample, m.downsample);
+  EXPECT_GT(hello.downsample, 0);
+  EXPECT_EQ(hello.device_id, before.device_id);
+  EXPECT_EQ(hello.version_min, before.version_min);
+  EXPECT_EQ(hello.version_max, before.version_max);
+  const auto check = ep::validate(ep::Message{hello});
+  EXPECT_TRUE(check) << check.detail;
+}

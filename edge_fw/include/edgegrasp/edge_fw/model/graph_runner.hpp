@@ -7,7 +7,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <span>
 #include <vector>
 
@@ -51,6 +50,18 @@ struct RunnerOptions {
   // wait for each other's time slices). false: every frame runs on the workers (the tests).
   bool measured_fallback = true;
 };
+
+// Every tensor's shape (by tensor index) for height×width RGB frames, without packing weights or
+// laying out an arena: what a robot-side client needs to describe its latent without running the
+// encoder (the load generator). Refuses as GraphRunner::create does: kInvalidArgument (where =
+// "arguments") for a size outside 1..8192, kUnsupportedShape (where = "op i") for a size at which
+// some op's output is empty, its parameters are not valid for the kernels, or an ADD's inputs
+// disagree. create() plans with it, so both always agree.
+Result<std::vector<TensorShape>> plan_tensor_shapes(const ModelFile& model, std::int32_t height,
+                                                    std::int32_t width);
+// plan_tensor_shapes' shape of the latent (the last op's output).
+Result<TensorShape> plan_latent_shape(const ModelFile& model, std::int32_t height,
+                                      std::int32_t width);
 
 class GraphRunner {
  public:
@@ -124,7 +135,7 @@ class GraphRunner {
   };
 
   GraphRunner() = default;
-  std::optional<Error> plan_steps(const ModelFile& model);
+  void plan_steps(const ModelFile& model);
   void plan_arena(ArenaPlan plan);
   void pack_weights(const ModelFile& model);
   void plan_split(const RunnerOptions& options);
