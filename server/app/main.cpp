@@ -19,6 +19,7 @@
 #include <sstream>
 #include <thread>
 
+#include "edgegrasp/server/batch/dynamic_batcher.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/pipeline.hpp"
@@ -37,10 +38,16 @@ namespace protocol = edgegrasp::protocol;
 
 namespace {
 
-const net::SessionLimits kDefaults;  // the limits' defaults live in SessionLimits alone
+// The defaults live in SessionLimits and BatcherOptions alone; the options below start from them.
+const net::SessionLimits kDefaults;
+const edgegrasp::server::batch::BatcherOptions kBatchDefaults;
 
 int ms(std::chrono::milliseconds d) {
   return static_cast<int>(d.count());
+}
+
+const char* policy_name(net::DevicePolicy p) {
+  return p == net::DevicePolicy::kRefuseNew ? "refuse-new" : "replace-oldest";
 }
 
 struct Options {
@@ -59,14 +66,15 @@ struct Options {
   int threads = 0;
   std::size_t io_threads = 2;
   std::size_t workers = 1;
-  std::size_t max_batch = 8;
-  int max_delay_ms = 4;
+  std::size_t max_batch = kBatchDefaults.max_batch;
+  int max_delay_ms =
+      ms(std::chrono::duration_cast<std::chrono::milliseconds>(kBatchDefaults.max_delay));
   int max_queue_ms = 1000;
   std::size_t max_connections = kDefaults.max_connections;
   std::size_t max_pending = kDefaults.max_pending;
   std::size_t max_pending_per_source = kDefaults.max_pending_per_source;
   std::size_t max_sessions_per_device = kDefaults.max_sessions_per_device;
-  std::string device_session_policy = "replace-oldest";
+  std::string device_session_policy = policy_name(kDefaults.device_policy);
   int handshake_timeout_ms = ms(kDefaults.handshake_timeout);
   int idle_timeout_ms = ms(kDefaults.idle_timeout);
   int drain_timeout_ms = ms(kDefaults.drain_timeout);
@@ -210,7 +218,7 @@ net::ServerConfig server_config(const Options& o, const Models& models) {
   cfg.limits.max_pending = o.max_pending;
   cfg.limits.max_pending_per_source = o.max_pending_per_source;
   cfg.limits.max_sessions_per_device = o.max_sessions_per_device;
-  cfg.limits.device_policy = o.device_session_policy == "refuse-new"
+  cfg.limits.device_policy = o.device_session_policy == policy_name(net::DevicePolicy::kRefuseNew)
                                  ? net::DevicePolicy::kRefuseNew
                                  : net::DevicePolicy::kReplaceOldest;
   cfg.limits.handshake_timeout = std::chrono::milliseconds(o.handshake_timeout_ms);
