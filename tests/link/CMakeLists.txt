@@ -1,1 +1,2 @@
 edgegrasp_add_test(link_robot_link_test PREFIX link. SOURCES robot_link_test.cpp LIBS edgegrasp::link)
+edgegrasp_add_test(link_connection_test PREFIX link. SOURCES connection_test.cpp LIBS edgegrasp::link)
