@@ -14,8 +14,8 @@
 #include "edgegrasp/edge_fw/kernels/reference/conv2d.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "golden_files.hpp"
-#include "random_conv.hpp"
+#include "../golden_files.hpp"
+#include "../kernels/random_conv.hpp"
 
 namespace edgegrasp::edge_fw::kernels {
 namespace {
