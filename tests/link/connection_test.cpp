@@ -5,9 +5,11 @@
 
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <optional>
@@ -86,7 +88,7 @@ class ScriptedServer {
     ::getsockname(listen_fd_, reinterpret_cast<sockaddr*>(&addr), &len);
     port_ = ntohs(addr.sin_port);
     thread_ = std::thread([this, script = std::move(script)] {
-      const int fd = ::accept(listen_fd_, nullptr, nullptr);
+      const int fd = accept_one();
       if (fd < 0) return;
       Peer peer(fd);
       script(peer);
@@ -94,15 +96,28 @@ class ScriptedServer {
     });
   }
   ~ScriptedServer() {
-    ::shutdown(listen_fd_, SHUT_RDWR);  // ends an accept() still waiting
+    stop_ = true;  // ends an accept still waiting, once the backlog is empty
     if (thread_.joinable()) thread_.join();
     ::close(listen_fd_);
   }
   std::uint16_t port() const { return port_; }
 
  private:
+  // Waits for a connection in slices of 20 ms; once stop_ is set it still takes a connection
+  // already in the backlog (a client that connected, sent and closed before this thread ran,
+  // as happens on a loaded machine), and gives up only when there is none.
+  int accept_one() {
+    while (true) {
+      const bool last_try = stop_;
+      pollfd p{listen_fd_, POLLIN, 0};
+      if (::poll(&p, 1, last_try ? 0 : 20) > 0) return ::accept(listen_fd_, nullptr, nullptr);
+      if (last_try) return -1;
+    }
+  }
+
   int listen_fd_ = -1;
   std::uint16_t port_ = 0;
+  std::atomic<bool> stop_{false};
   std::thread thread_;
 };
 
