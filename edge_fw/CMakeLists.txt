@@ -53,6 +53,7 @@ add_library(edgegrasp_edge_fw
   model/preprocess.cpp
   model/graph_runner.cpp
   model/worker_pool.cpp
+  model/measured_fallback.cpp
   codec/latent_coder.cpp
   codec/latent_frame.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)

@@ -246,7 +246,7 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
     run_alone(rgb);
     return tensor(latent_);
   }
-  ran_on_workers_ = choose_workers();
+  ran_on_workers_ = !measured_fallback_ || fallback_.next_on_workers();
   const auto t0 = std::chrono::steady_clock::now();
   if (ran_on_workers_) {
     run_on_workers(rgb);
@@ -254,23 +254,11 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
     run_alone(rgb);
   }
   if (measured_fallback_) {
-    const double ns =
-        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-    double& mean = frame_ns_[ran_on_workers_ ? 1 : 0];
-    mean = mean == 0.0 ? ns : mean + (ns - mean) / 8;  // about the last 8 frames of this mode
-    ++frames_;
+    fallback_.record(
+        ran_on_workers_,
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
   }
   return tensor(latent_);
-}
-
-// The measured fallback: frames 0..7 alternate the two modes; afterwards the faster runs, and
-// every 32nd frame the other one, so a change of load is seen within ~32 frames at a cost of
-// 1/32 of the difference.
-bool GraphRunner::choose_workers() const noexcept {
-  if (!measured_fallback_) return true;
-  if (frames_ < 8) return frames_ % 2 == 0;
-  const bool workers_faster = frame_ns_[1] < frame_ns_[0];
-  return frames_ % 32 == 0 ? !workers_faster : workers_faster;
 }
 
 void GraphRunner::run_alone(std::span<const std::uint8_t> rgb) noexcept {

@@ -22,6 +22,8 @@ if(OpenSSL_FOUND)
 endif()
 edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
                    LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_measured_fallback_test SOURCES measured_fallback_test.cpp
+                   LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_graph_runner_test SOURCES graph_runner_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edgegrasp::edge_fw)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/edge_fw/model/measured_fallback.hpp"
 #include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
 
@@ -134,7 +135,6 @@ class GraphRunner {
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
-  bool choose_workers() const noexcept;
   void run_steps(std::uint32_t worker, std::uint32_t workers) noexcept;
   static void run_steps_job(void* self, std::uint32_t worker) noexcept;
 
@@ -152,12 +152,9 @@ class GraphRunner {
   std::uint32_t threads_ = 1;
   std::span<const std::uint8_t> rgb_;  // the frame run() is working on (read by the workers)
   std::unique_ptr<WorkerPool, PoolDelete> pool_;  // null when threads = 1 or no op is split
-  // The measured fallback: mean frame time (ns, moving average) alone [0] and on the workers
-  // [1], and the frames run so far.
   bool measured_fallback_ = false;
   bool ran_on_workers_ = false;
-  double frame_ns_[2] = {0.0, 0.0};
-  std::uint64_t frames_ = 0;
+  MeasuredFallback fallback_;  // fed each frame's wall time when measured_fallback_
 };
 
 }  // namespace edgegrasp::edge_fw::model
