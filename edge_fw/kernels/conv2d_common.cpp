@@ -92,6 +92,12 @@ std::int32_t conv2d_padded_rows(const Conv2dParams& p) noexcept {
   return p.in_h + p.pad_top + p.pad_bottom;
 }
 
+RowRange conv2d_rows_input(const Conv2dParams& p, std::int32_t out_row_begin,
+                           std::int32_t out_row_end) noexcept {
+  if (out_row_begin >= out_row_end) return {0, 0};
+  return {out_row_begin * p.stride_h, (out_row_end - 1) * p.stride_h + p.k_h};
+}
+
 void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
                 std::span<std::byte> scratch, std::int32_t row_begin,
                 std::int32_t row_end) noexcept {

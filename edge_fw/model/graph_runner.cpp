@@ -102,9 +102,9 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   r.tensors_[0].shape = {pad ? (height + f - 1) / f * f : height,
                          pad ? (width + f - 1) / f * f : width, 3};
   if (auto refused = r.plan_steps(model)) return std::move(*refused);
+  r.plan_split(options);
   r.plan_arena(options.plan);
   r.pack_weights(model);
-  r.plan_split(options);
   return r;
 }
 
@@ -156,7 +156,8 @@ std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
   return std::nullopt;
 }
 
-// Places every tensor in the arena (first fit, in op order) and the scratch after them.
+// Places every tensor in the arena (first fit, in op order) and the scratch after them: one per
+// worker if a conv is split (each pads the input rows its output rows read), else one.
 void GraphRunner::plan_arena(ArenaPlan plan) {
   // Lifetimes: a tensor lives from the op that writes it (tensor 0: before op 0) to the last op
   // that reads it; the latent lives to the end.
@@ -191,8 +192,10 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
       std::erase_if(live, [i](const Block& b) { return b.last_use <= i; });
     }
   }
+  const bool split_conv =
+      std::any_of(steps_.begin(), steps_.end(), [](const Step& s) { return s.is_conv && s.split; });
   scratch_offset_ = peak;
-  arena_size_ = peak + align_up(scratch_size_);
+  arena_size_ = peak + align_up(scratch_size_) * (split_conv ? threads_ : 1);
   arena_ = allocate(arena_size_);
 }
 
@@ -231,8 +234,8 @@ std::span<const std::int8_t> GraphRunner::tensor(std::uint32_t t) const noexcept
       tensors_[t].shape.elements()};
 }
 
-std::span<std::byte> GraphRunner::scratch() noexcept {
-  return {arena_.get() + scratch_offset_, scratch_size_};
+std::span<std::byte> GraphRunner::scratch(std::uint32_t worker) noexcept {
+  return {arena_.get() + scratch_offset_ + align_up(scratch_size_) * worker, scratch_size_};
 }
 
 Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8_t> rgb) {
@@ -288,11 +291,12 @@ void GraphRunner::run_steps_job(void* self, std::uint32_t worker) noexcept {
   r->run_steps(worker, r->pool_->size());
 }
 
-// One worker's part of the frame. Each phase of a split op writes disjoint rows/elements; a
-// sync() publishes them before any worker reads them (the next phase reads whole tensors) and
-// before worker 0 reuses the scratch. Ops too small to split run on worker 0 alone, back to
-// back, with one sync() before the next split op reads their output. Every worker makes the
-// same sync() calls: they depend on the ops' split flags only.
+// One worker's part of the frame. A split op writes disjoint rows/elements; a sync() publishes
+// them before any worker reads them (the next op reads whole tensors), so a frame has one sync()
+// after the preprocessing and one after each split op. A split conv needs none inside: each
+// worker pads the input rows its own output rows read into its own scratch. Ops too small to
+// split run on worker 0 alone, back to back, with one sync() before the next split op reads their
+// output. Every worker makes the same sync() calls: they depend on the ops' split flags only.
 void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
   const TensorShape in = tensors_[0].shape;
   const Range pre = share(in.h, w, workers);
@@ -312,14 +316,13 @@ void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
     }
     if (s.is_conv) {
       const kernels::Conv2dParams& p = s.conv.params;
-      const Range pad = share(kernels::conv2d_padded_rows(p), w, workers);
-      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), scratch(),
-                          static_cast<std::int32_t>(pad.begin), static_cast<std::int32_t>(pad.end));
-      pool_->sync();
       const Range rows = share(kernels::conv2d_out_h(p), w, workers);
+      const auto begin = static_cast<std::int32_t>(rows.begin);
+      const auto end = static_cast<std::int32_t>(rows.end);
+      const kernels::RowRange pad = kernels::conv2d_rows_input(p, begin, end);
+      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), scratch(w), pad.begin, pad.end);
       kernels::conv2d_rows(p, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
-                           scratch(), tensor_mut(s.conv.out), static_cast<std::int32_t>(rows.begin),
-                           static_cast<std::int32_t>(rows.end));
+                           scratch(w), tensor_mut(s.conv.out), begin, end);
     } else {
       // Element ranges in whole 64-byte lines, so no two workers write one cache line.
       const std::size_t n = tensors_[s.add.out].shape.elements();

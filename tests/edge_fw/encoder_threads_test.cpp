@@ -36,7 +36,7 @@ struct Size {
   std::int32_t h, w;
 };
 
-// Given a model, when the same random frames go through runners of 1, 2, 3 and 5 threads
+// Given a model, when the same random frames go through runners of 1, 2, 3, 4 and 5 threads
 // (kKeepAll; every op split, or the default split), then every tensor of every frame is
 // identical to the one-thread runner's.
 void expect_threads_match_one_thread(const model::ModelFile& m, const std::vector<Size>& sizes) {
@@ -51,7 +51,7 @@ void expect_threads_match_one_thread(const model::ModelFile& m, const std::vecto
       EXPECT_EQ(one->threads(), 1u);
       EXPECT_EQ(one->split_ops(), 0u);
       for (const std::uint64_t min_split : {std::uint64_t{0}, model::kDefaultMinSplitWork}) {
-        for (const std::uint32_t n : {2u, 3u, 5u}) {
+        for (const std::uint32_t n : {2u, 3u, 4u, 5u}) {
           SCOPED_TRACE(std::to_string(n) + " threads, split " + std::to_string(min_split));
           auto many = model::GraphRunner::create(m, s.h, s.w, isa,
                                                  {.plan = keep_all,

@@ -37,8 +37,18 @@ void conv2d(const Conv2dParams& p, Isa isa, std::span<const std::byte> packed,
 
 // The same convolution in two phases, for worker threads: conv2d() is conv2d_pad over rows
 // [0, conv2d_padded_rows(p)) then conv2d_rows over [0, conv2d_out_h(p)). Calls on disjoint row
-// ranges write disjoint memory; every conv2d_pad must finish before any conv2d_rows starts.
+// ranges write disjoint memory; the padded rows a conv2d_rows call reads must be filled before it
+// starts.
 std::int32_t conv2d_padded_rows(const Conv2dParams& p) noexcept;
+// The padded rows conv2d_rows reads for output rows [out_row_begin, out_row_end):
+// [out_row_begin·stride_h, (out_row_end − 1)·stride_h + k_h), empty for no rows. A worker with a
+// scratch of its own pads just these and runs its rows with no barrier in between (the rows two
+// workers share, k_h − stride_h at each boundary, are padded in both scratches).
+struct RowRange {
+  std::int32_t begin, end;
+};
+RowRange conv2d_rows_input(const Conv2dParams& p, std::int32_t out_row_begin,
+                           std::int32_t out_row_end) noexcept;
 void conv2d_pad(const Conv2dParams& p, Isa isa, std::span<const std::int8_t> in,
                 std::span<std::byte> scratch, std::int32_t row_begin,
                 std::int32_t row_end) noexcept;

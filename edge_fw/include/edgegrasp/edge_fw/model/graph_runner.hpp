@@ -61,11 +61,12 @@ class GraphRunner {
   // out the arena. Refuses (kInvalidArgument) a size outside 1..8192 or threads outside
   // 1..kMaxThreads (where = "arguments"), and (kUnsupportedShape, where = "op i") a size for which
   // some op's output is empty or an ADD's inputs disagree. With threads > 1 the pool (threads − 1
-  // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's padded-input
-  // rows, then its output rows) or an ADD's elements go to the workers in contiguous ranges with a
-  // barrier between phases. Workers need no scratch of their own: they fill disjoint rows of the
-  // one padded input, and the kernels keep their accumulators in registers. Every thread count and
-  // split gives bit-identical output.
+  // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's output
+  // rows) or an ADD's elements go to the workers in one contiguous range each, with one barrier
+  // after each split op. Each worker has a conv scratch of its own in the arena (threads ×
+  // scratch_bytes() when a conv is split) and pads there the input rows its output rows read, so
+  // a conv needs no barrier between padding and computing. Every thread count and split gives
+  // bit-identical output.
   static Result<GraphRunner> create(const ModelFile& model, std::int32_t height, std::int32_t width,
                                     kernels::Isa isa, const RunnerOptions& options = {});
 
@@ -91,7 +92,7 @@ class GraphRunner {
   bool ran_on_workers() const noexcept { return ran_on_workers_; }
   std::size_t arena_bytes() const noexcept { return arena_size_; }
   std::size_t packed_weight_bytes() const noexcept { return packed_size_; }
-  std::size_t scratch_bytes() const noexcept { return scratch_size_; }
+  std::size_t scratch_bytes() const noexcept { return scratch_size_; }  // one worker's
   std::uint64_t macs() const noexcept { return macs_; }  // multiply-accumulates per frame
 
  private:
@@ -131,7 +132,7 @@ class GraphRunner {
   void plan_split(const RunnerOptions& options);
 
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
-  std::span<std::byte> scratch() noexcept;
+  std::span<std::byte> scratch(std::uint32_t worker = 0) noexcept;
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
