@@ -10,16 +10,22 @@
 //               built with cv::dnn layers (no encoder ONNX is exported).
 // All three also run on all threads ("/threads:all", N = std::thread::hardware_concurrency()):
 // ours with an N-worker GraphRunner, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
-// Ours also runs on 2 threads for the scaling table: "/threads:2/shared" always on the workers,
-// "/threads:2" as shipped (the measured fallback runs the faster of workers and one thread);
-// wall time throughout (a speed-up is a wall-time ratio), and how many ops each split shares.
-// After the runs it prints the ratios, MAC/s against this CPU's peak, and a per-layer table
-// (ours vs XNNPACK at 320×240).
+// After the runs it prints the ratios, MAC/s against this CPU's peak, the scaling table of ours
+// (below) and a per-layer table (ours vs XNNPACK at 320×240).
+//
+// The scaling table (--scaling_rounds=N, default 25; 0 skips it): at both sizes, runners of 1, 2
+// and 4 threads, each "shared" (always on the workers) and "as shipped" (the measured fallback
+// runs the faster of the workers and one thread), run in interleaved rounds of 16 frames, so a
+// change of load on a shared host hits every runner alike. Each figure is the median over the
+// rounds of a round's wall time per frame, with its speed-up over the 1-thread runner in the same
+// rounds; for the fallback, the thread count it chose (the mode of most measured frames, with the
+// share of frames on the workers).
 #include <benchmark/benchmark.h>
 #include <pthreadpool.h>
 #include <xnnpack.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -220,12 +226,10 @@ std::uint32_t all_threads() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-std::map<std::pair<int, std::uint32_t>, std::uint32_t> g_split_ops;  // (size, threads) → ops split
-
-void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true) {
+void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads) {
   const Size s = kSizes[size];
-  auto enc = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
-                                        {.threads = threads, .measured_fallback = fallback});
+  auto enc =
+      model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(), {.threads = threads});
   if (!enc) {
     state.SkipWithError(enc.error().describe().c_str());
     return;
@@ -234,7 +238,6 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
   for (auto _ : state) benchmark::DoNotOptimize(enc->run(rgb)->data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  g_split_ops[{size, threads}] = enc->split_ops();
   state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
                  std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
                  "/" + std::to_string(g_model->ops.size()) + " ops split" +
@@ -364,12 +367,84 @@ void per_layer_table() {
   std::printf("%-4s %-28s %10.3f %10.3f %8.2f\n", "sum", "", sum_ours, sum_xnn, sum_xnn / sum_ours);
 }
 
+// ---------------------------------------------------------------- scaling of ours
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+// See the file comment: 1, 2 and 4 threads, shared and as shipped, interleaved rounds.
+void scaling_table(int rounds) {
+  constexpr int kFramesPerRound = 16;
+  struct Runner {
+    const char* name;
+    std::uint32_t threads;
+    bool fallback;
+  };
+  constexpr std::array<Runner, 5> kRunners = {{{"1 thread", 1, true},
+                                               {"2 shared", 2, false},
+                                               {"2 as shipped", 2, true},
+                                               {"4 shared", 4, false},
+                                               {"4 as shipped", 4, true}}};
+  std::printf(
+      "\nscaling of ours (wall ms per frame, median of %d interleaved rounds of %d frames; "
+      "speed-up over 1 thread in the same rounds; %u hardware threads here):\n",
+      rounds, kFramesPerRound, all_threads());
+  for (int size = 0; size < 2; ++size) {
+    const Size s = kSizes[size];
+    const auto rgb = test_image(s);
+    std::vector<model::GraphRunner> runners;
+    for (const Runner& r : kRunners) {
+      auto enc =
+          model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
+                                     {.threads = r.threads, .measured_fallback = r.fallback});
+      if (!enc) {
+        std::printf("  %s refused: %s\n", r.name, enc.error().describe().c_str());
+        return;
+      }
+      for (int i = 0; i < 2 * kFramesPerRound; ++i) benchmark::DoNotOptimize(enc->run(rgb)->data());
+      runners.push_back(std::move(enc).value());  // warmed up; the fallback past its trial frames
+    }
+    std::vector<std::vector<double>> per_round(runners.size());
+    std::vector<int> on_workers(runners.size(), 0);
+    for (int round = 0; round < rounds; ++round) {
+      for (std::size_t i = 0; i < runners.size(); ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int f = 0; f < kFramesPerRound; ++f) {
+          benchmark::DoNotOptimize(runners[i].run(rgb)->data());
+          on_workers[i] += runners[i].ran_on_workers() ? 1 : 0;
+        }
+        per_round[i].push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count() /
+            kFramesPerRound);
+      }
+    }
+    const double t1 = median(per_round[0]);
+    std::printf("%dx%d (%u/%zu ops split on 2 threads, %u on 4): 1 thread %.3f", s.w, s.h,
+                runners[1].split_ops(), g_model->ops.size(), runners[3].split_ops(), t1);
+    for (std::size_t i = 1; i < runners.size(); ++i) {
+      const double t = median(per_round[i]);
+      std::printf(" | %s %.3f = %.2fx", kRunners[i].name, t, t1 / t);
+      if (kRunners[i].fallback) {
+        const double share = static_cast<double>(on_workers[i]) / (rounds * kFramesPerRound);
+        std::printf(" (chose %u, %.0f%% of frames on the workers)",
+                    share > 0.5 ? kRunners[i].threads : 1u, 100.0 * share);
+      }
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  int scaling_rounds = 25;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
+    if (a.rfind("--scaling_rounds=", 0) == 0) scaling_rounds = std::stoi(a.substr(17));
   }
   Result<model::ModelFile> r = model::load_model_file(g_model_path);
   if (!r) {
@@ -390,16 +465,6 @@ int main(int argc, char** argv) {
           ("Edgegrasp/" + tag + th).c_str(),
           [size, threads](benchmark::State& st) { BM_Edgegrasp(st, size, threads); });
       e->Unit(benchmark::kMillisecond);
-      if (all) {  // the scaling table's middle column
-        auto* two = benchmark::RegisterBenchmark(
-            ("Edgegrasp/" + tag + "/threads:2").c_str(),
-            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2); });
-        two->Unit(benchmark::kMillisecond)->UseRealTime();
-        auto* shared = benchmark::RegisterBenchmark(
-            ("Edgegrasp/" + tag + "/threads:2/shared").c_str(),
-            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2, false); });
-        shared->Unit(benchmark::kMillisecond)->UseRealTime();
-      }
       auto* x = benchmark::RegisterBenchmark(
           ("Xnnpack/" + tag + th).c_str(),
           [size, all](benchmark::State& st) { BM_Xnnpack(st, size, all); });
@@ -449,26 +514,6 @@ int main(int argc, char** argv) {
           ours_1_wall / ours_n);
     }
   }
-  std::printf("\nscaling of ours (wall time, ms; speed-up over 1 thread; ops split of %zu):\n",
-              g_model->ops.size());
-  for (int size = 0; size < 2; ++size) {
-    const std::string base =
-        "Edgegrasp/" + std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
-    const auto wall = [&](const std::string& n) {
-      const auto it = rep.wall.find(n);
-      return it == rep.wall.end() ? 0.0 : it->second;
-    };
-    const double t1 = wall(base + "/threads:1"), t2s = wall(base + "/threads:2/shared/real_time"),
-                 t2 = wall(base + "/threads:2/real_time"),
-                 tn = wall(base + "/threads:all/real_time");
-    if (t1 > 0 && t2s > 0 && t2 > 0 && tn > 0) {
-      std::printf(
-          "%s: 1 thread %.3f | 2 threads shared %.3f = %.2fx (%u split) | 2 threads "
-          "with fallback %.3f = %.2fx | %u threads %.3f = %.2fx\n",
-          base.c_str() + 10, t1, t2s, t1 / t2s, g_split_ops[{size, 2}], t2, t1 / t2, all_threads(),
-          tn, t1 / tn);
-    }
-  }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");
   if (__builtin_cpu_supports("avx512vnni") != 0 && it != rep.gmacs.end()) {
     const double peak = edgegrasp::bench::vnni_peak_gmacs();
@@ -477,6 +522,7 @@ int main(int argc, char** argv) {
         "GMAC/s (a loop of independent vpdpbusd zmm, thread CPU time)\n",
         it->second, 100.0 * it->second / peak, peak);
   }
+  if (scaling_rounds > 0) scaling_table(scaling_rounds);
   per_layer_table();
   xnn_deinitialize();
   return 0;
