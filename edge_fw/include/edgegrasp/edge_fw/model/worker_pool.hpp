@@ -4,7 +4,7 @@
 // done. The calling thread is worker 0, so a pool of size n starts n − 1 threads. Nothing is
 // allocated and no thread is created after the constructor.
 //
-// Waiting spins first, then sleeps: a frame has ~2 barriers per conv, each tens of microseconds
+// Waiting spins first, then sleeps: a frame has one barrier per shared op, tens of microseconds
 // apart, and a futex sleep/wake costs 5–50 µs, as much as a small conv's share of work; a worker
 // that misses the short spin window yields, then sleeps (std::atomic::wait), so an idle pool
 // takes no CPU.
