@@ -1,6 +1,7 @@
 // Every optimized Isa this CPU supports against the reference: bit-identical on random shapes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
@@ -62,6 +63,50 @@ TEST(OptimizedConv2d, RandomShapes_BitIdenticalToReference) {
   for (const Isa isa : supported_isas()) {
     test::Rng r(2024);
     for (int i = 0; i < 150; ++i) expect_same_as_reference(test::random_conv(r), isa, "random");
+  }
+}
+
+// Given a scratch full of garbage, when only the padded rows conv2d_rows_input names for output
+// rows [a, b) are filled and conv2d_rows runs [a, b), then those rows equal the reference and no
+// other output row is written: what a worker with a scratch of its own relies on.
+TEST(OptimizedConv2d, RowsFromOnlyTheirInputRows_BitIdenticalToReference) {
+  for (const Isa isa : supported_isas()) {
+    test::Rng r(77);
+    for (int i = 0; i < 60; ++i) {
+      const test::ConvProblem c = test::random_conv(r);
+      const Conv2dParams& p = c.p;
+      ASSERT_TRUE(conv2d_is_valid(p, c.views()));
+      std::vector<std::int8_t> want(conv2d_out_elements(p));
+      reference::conv2d(p, c.views(), c.input, want);
+      AlignedBuffer packed(conv2d_packed_bytes(p, isa));
+      conv2d_pack(p, c.views(), isa, packed.span());
+      AlignedBuffer scratch(conv2d_scratch_bytes(p, isa));
+      const std::int32_t out_h = conv2d_out_h(p);
+      const std::size_t row = want.size() / static_cast<std::size_t>(out_h);
+      const std::int32_t a = r.range(0, out_h - 1);
+      const std::int32_t b = r.range(a + 1, out_h);
+      const RowRange in = conv2d_rows_input(p, a, b);
+      ASSERT_GE(in.begin, 0);
+      ASSERT_LE(in.end, conv2d_padded_rows(p));
+      std::fill(scratch.data, scratch.data + scratch.size, std::byte{0xA5});
+      conv2d_pad(p, isa, c.input, scratch.span(), in.begin, in.end);
+      std::vector<std::int8_t> got(want.size(), 0x55);
+      conv2d_rows(p, isa, packed.span(), scratch.span(), got, a, b);
+      for (std::int32_t y = 0; y < out_h; ++y) {
+        const auto first = static_cast<std::ptrdiff_t>(static_cast<std::size_t>(y) * row);
+        const std::vector<std::int8_t> got_row(
+            got.begin() + first, got.begin() + first + static_cast<std::ptrdiff_t>(row));
+        if (y >= a && y < b) {
+          const std::vector<std::int8_t> want_row(
+              want.begin() + first, want.begin() + first + static_cast<std::ptrdiff_t>(row));
+          ASSERT_EQ(got_row, want_row)
+              << isa_name(isa) << " case " << i << " row " << y << " of [" << a << ", " << b << ")";
+        } else {
+          ASSERT_EQ(got_row, std::vector<std::int8_t>(row, 0x55))
+              << isa_name(isa) << " case " << i << " wrote row " << y;
+        }
+      }
+    }
   }
 }
 
