@@ -52,6 +52,17 @@ std::uint64_t conv_macs(const kernels::Conv2dParams& p) noexcept {
          static_cast<std::uint64_t>(p.out_ch) * static_cast<std::uint64_t>(p.k_h * p.k_w * p.in_ch);
 }
 
+// How far apart (bytes) two neighbouring workers' views of the one conv scratch start: the padded
+// rows both read (k_h − stride_h at each boundary), rounded up to the kernels' alignment. Worker w
+// views the scratch from w times this on and pads only the rows its output rows read there, so the
+// workers' padded rows never overlap (tested: conv2d_rows reads only conv2d_rows_input's rows).
+std::size_t worker_scratch_step(const kernels::Conv2dParams& p, kernels::Isa isa) noexcept {
+  const std::int32_t shared_rows = std::max(0, p.k_h - p.stride_h);
+  const std::size_t row_bytes = kernels::conv2d_scratch_bytes(p, isa) /
+                                static_cast<std::size_t>(kernels::conv2d_padded_rows(p));
+  return align_up(static_cast<std::size_t>(shared_rows) * row_bytes);
+}
+
 std::string size_text(std::int32_t h, std::int32_t w) {
   return std::to_string(h) + "x" + std::to_string(w);
 }
@@ -156,8 +167,8 @@ std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
   return std::nullopt;
 }
 
-// Places every tensor in the arena (first fit, in op order) and the scratch after them: one per
-// worker if a conv is split (each pads the input rows its output rows read), else one.
+// Places every tensor in the arena (first fit, in op order) and the scratch after them, with
+// room for the workers' shifted views of it if a conv is split (worker_scratch_step).
 void GraphRunner::plan_arena(ArenaPlan plan) {
   // Lifetimes: a tensor lives from the op that writes it (tensor 0: before op 0) to the last op
   // that reads it; the latent lives to the end.
@@ -192,10 +203,12 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
       std::erase_if(live, [i](const Block& b) { return b.last_use <= i; });
     }
   }
-  const bool split_conv =
-      std::any_of(steps_.begin(), steps_.end(), [](const Step& s) { return s.is_conv && s.split; });
+  std::size_t step = 0;
+  for (const Step& s : steps_) {
+    if (s.is_conv && s.split) step = std::max(step, worker_scratch_step(s.conv.params, isa_));
+  }
   scratch_offset_ = peak;
-  arena_size_ = peak + align_up(scratch_size_) * (split_conv ? threads_ : 1);
+  arena_size_ = peak + align_up(scratch_size_) + step * (threads_ - 1);
   arena_ = allocate(arena_size_);
 }
 
@@ -234,8 +247,8 @@ std::span<const std::int8_t> GraphRunner::tensor(std::uint32_t t) const noexcept
       tensors_[t].shape.elements()};
 }
 
-std::span<std::byte> GraphRunner::scratch(std::uint32_t worker) noexcept {
-  return {arena_.get() + scratch_offset_ + align_up(scratch_size_) * worker, scratch_size_};
+std::span<std::byte> GraphRunner::scratch(std::size_t shift) noexcept {
+  return {arena_.get() + scratch_offset_ + shift, scratch_size_};
 }
 
 Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8_t> rgb) {
@@ -294,7 +307,8 @@ void GraphRunner::run_steps_job(void* self, std::uint32_t worker) noexcept {
 // One worker's part of the frame. A split op writes disjoint rows/elements; a sync() publishes
 // them before any worker reads them (the next op reads whole tensors), so a frame has one sync()
 // after the preprocessing and one after each split op. A split conv needs none inside: each
-// worker pads the input rows its own output rows read into its own scratch. Ops too small to
+// worker pads the input rows its own output rows read into its own view of the scratch
+// (worker_scratch_step), which no other worker's rows overlap. Ops too small to
 // split run on worker 0 alone, back to back, with one sync() before the next split op reads their
 // output. Every worker makes the same sync() calls: they depend on the ops' split flags only.
 void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
@@ -320,9 +334,10 @@ void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
       const auto begin = static_cast<std::int32_t>(rows.begin);
       const auto end = static_cast<std::int32_t>(rows.end);
       const kernels::RowRange pad = kernels::conv2d_rows_input(p, begin, end);
-      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), scratch(w), pad.begin, pad.end);
+      const std::span<std::byte> view = scratch(w * worker_scratch_step(p, isa_));
+      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), view, pad.begin, pad.end);
       kernels::conv2d_rows(p, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
-                           scratch(w), tensor_mut(s.conv.out), begin, end);
+                           view, tensor_mut(s.conv.out), begin, end);
     } else {
       // Element ranges in whole 64-byte lines, so no two workers write one cache line.
       const std::size_t n = tensors_[s.add.out].shape.elements();

@@ -143,6 +143,25 @@ TEST(EncoderThreads, DefaultSplit_FallsBackToOneThreadForSmallOps) {
   EXPECT_EQ(eight->split_ops(), m.ops.size() - 1);
 }
 
+// Given 320×240 frames, the workers' views of the one conv scratch are shifted by the padded rows
+// neighbours share (2 rows of a 3×3 conv's 42-pixel rows), so each extra worker adds that much to
+// the arena, not a scratch of its own.
+TEST(EncoderThreads, SharedScratch_GrowsTheArenaByTheSharedRowsPerWorker) {
+  const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
+  std::vector<std::size_t> arena;
+  for (const std::uint32_t n : {1u, 2u, 4u}) {
+    const auto r = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = n});
+    ASSERT_TRUE(r);
+    arena.push_back(r->arena_bytes());
+  }
+  const auto one = model::GraphRunner::create(m, 240, 320, kernels::best_isa());
+  ASSERT_TRUE(one);
+  const std::size_t step = arena[1] - arena[0];
+  EXPECT_GT(arena[1], arena[0]);
+  EXPECT_EQ(arena[2] - arena[0], 3 * step);
+  EXPECT_LT(step, one->scratch_bytes() / 16);
+}
+
 // Given the measured fallback, the first 8 frames alternate workers and the calling thread alone
 // (frame 0 on the workers), and every frame, in either mode, equals the one-thread output.
 TEST(EncoderThreads, MeasuredFallback_TriesBothModes_SameOutput) {

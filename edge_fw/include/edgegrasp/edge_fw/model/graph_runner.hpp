@@ -63,10 +63,10 @@ class GraphRunner {
   // some op's output is empty or an ADD's inputs disagree. With threads > 1 the pool (threads − 1
   // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's output
   // rows) or an ADD's elements go to the workers in one contiguous range each, with one barrier
-  // after each split op. Each worker has a conv scratch of its own in the arena (threads ×
-  // scratch_bytes() when a conv is split) and pads there the input rows its output rows read, so
-  // a conv needs no barrier between padding and computing. Every thread count and split gives
-  // bit-identical output.
+  // after each split op. Each worker pads the input rows its output rows read into its own view
+  // of the one conv scratch, shifted by the rows neighbours share (k_h − stride_h; the arena grows
+  // by that much per extra worker), so a conv needs no barrier between padding and computing.
+  // Every thread count and split gives bit-identical output.
   static Result<GraphRunner> create(const ModelFile& model, std::int32_t height, std::int32_t width,
                                     kernels::Isa isa, const RunnerOptions& options = {});
 
@@ -92,7 +92,7 @@ class GraphRunner {
   bool ran_on_workers() const noexcept { return ran_on_workers_; }
   std::size_t arena_bytes() const noexcept { return arena_size_; }
   std::size_t packed_weight_bytes() const noexcept { return packed_size_; }
-  std::size_t scratch_bytes() const noexcept { return scratch_size_; }  // one worker's
+  std::size_t scratch_bytes() const noexcept { return scratch_size_; }
   std::uint64_t macs() const noexcept { return macs_; }  // multiply-accumulates per frame
 
  private:
@@ -132,7 +132,7 @@ class GraphRunner {
   void plan_split(const RunnerOptions& options);
 
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
-  std::span<std::byte> scratch(std::uint32_t worker = 0) noexcept;
+  std::span<std::byte> scratch(std::size_t shift = 0) noexcept;  // a worker's view from `shift` on
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
