@@ -17,9 +17,9 @@
 // and 4 threads, each "shared" (always on the workers) and "as shipped" (the measured fallback
 // runs the faster of the workers and one thread), run in interleaved rounds of 16 frames, so a
 // change of load on a shared host hits every runner alike. Each figure is the median over the
-// rounds of a round's wall time per frame, with its speed-up over the 1-thread runner in the same
-// rounds; for the fallback, the thread count it chose (the mode of most measured frames, with the
-// share of frames on the workers).
+// rounds of a round's wall time per frame (each round starts one runner later), with its speed-up
+// over the 1-thread runner in the same rounds; for the fallback, the thread count it chose (the
+// mode of most measured frames, with the share of frames on the workers).
 #include <benchmark/benchmark.h>
 #include <pthreadpool.h>
 #include <xnnpack.h>
@@ -409,7 +409,9 @@ void scaling_table(int rounds) {
     std::vector<std::vector<double>> per_round(runners.size());
     std::vector<int> on_workers(runners.size(), 0);
     for (int round = 0; round < rounds; ++round) {
-      for (std::size_t i = 0; i < runners.size(); ++i) {
+      for (std::size_t k = 0; k < runners.size(); ++k) {
+        // Each round starts one runner later, so none always follows the same one.
+        const std::size_t i = (k + static_cast<std::size_t>(round)) % runners.size();
         const auto t0 = std::chrono::steady_clock::now();
         for (int f = 0; f < kFramesPerRound; ++f) {
           benchmark::DoNotOptimize(runners[i].run(rgb)->data());
