@@ -13,8 +13,12 @@ bool MeasuredFallback::next_on_workers() const noexcept {
 void MeasuredFallback::record(bool on_workers, double ns) noexcept {
   const bool retry = frames_ >= kTrialFrames && frames_ == next_retry_;
   double& mean = mean_ns_[on_workers ? 1 : 0];
-  const double weight = mean == 0.0 ? 1.0 : retry ? 0.5 : 0.125;
-  mean += (ns - mean) * weight;
+  if (mean == 0.0) {
+    mean = ns;
+  } else {
+    const double weight = retry ? 0.5 : 0.125;
+    mean += (std::min(ns, 2 * mean) - mean) * weight;
+  }
   ++frames_;
   if (frames_ == kTrialFrames || retry) plan_retry();
 }

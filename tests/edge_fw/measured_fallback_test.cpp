@@ -130,9 +130,9 @@ TEST(MeasuredFallback, LoadDrops_RetriesSwitchToTheWorkers) {
   for (std::size_t i = 1; i < alone.size(); ++i) EXPECT_EQ(alone[i] - alone[i - 1], 32u);
 }
 
-// Given the workers faster, when the host becomes loaded and they run 5× slower, then the
-// moving average (1/8 per frame) gives up the workers within 3 frames, without waiting for a
-// re-try.
+// Given the workers faster (1.0 vs 1.7 ms), when the host becomes loaded and they run 5× slower,
+// then the moving average (1/8 per frame, each frame at most twice the mean) gives up the workers
+// within 5 frames (1.0 → 1.13 → 1.27 → 1.42 → 1.60 → 1.80 ms), without waiting for a re-try.
 TEST(MeasuredFallback, LoadRises_FallsBackToOneThreadWithinAFewFrames) {
   MeasuredFallback f;
   run_frames(f, 100, 1.7e6, 1.0e6);
@@ -144,7 +144,19 @@ TEST(MeasuredFallback, LoadRises_FallsBackToOneThreadWithinAFewFrames) {
   EXPECT_EQ(workers.front(), change);
   std::uint64_t last_run = change;
   while (std::find(workers.begin(), workers.end(), last_run + 1) != workers.end()) ++last_run;
-  EXPECT_LE(last_run - change + 1, 3u);
+  EXPECT_LE(last_run - change + 1, 5u);
+}
+
+// Given the workers faster, when one frame on them is preempted (20 ms instead of 1), then they
+// keep running: the frame counts as twice the mean, 1.0 → 1.125 ms, still below 1.7.
+TEST(MeasuredFallback, OnePreemptedFrame_DoesNotFlipTheChoice) {
+  MeasuredFallback f;
+  run_frames(f, 100, 1.7e6, 1.0e6);
+  ASSERT_TRUE(f.next_on_workers());
+  f.record(true, 20e6);
+  EXPECT_DOUBLE_EQ(f.mean_ns(true), 1.125e6);
+  EXPECT_TRUE(f.workers_faster());
+  EXPECT_TRUE(f.next_on_workers());
 }
 
 }  // namespace

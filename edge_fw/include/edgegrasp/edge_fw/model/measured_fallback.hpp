@@ -13,7 +13,10 @@
 //
 // Each mode's time is a moving average: a frame of the mode being run counts 1/8 (about the last
 // 8 frames); a re-try frame counts 1/2, so the slower mode's figure follows a change of load
-// within 2 to 3 re-tries although it is sampled rarely.
+// within 2 to 3 re-tries although it is sampled rarely. A frame counts as at most twice its mode's
+// mean: on a loaded host one frame now and then loses a time slice or more to another process
+// (1–10 ms, several frames' worth), and one such frame must not flip the choice; a lasting
+// slow-down still does, the mean growing by 1/8 a frame.
 
 #include <cstdint>
 
