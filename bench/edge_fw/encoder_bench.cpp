@@ -17,9 +17,12 @@
 // and 4 threads, each "shared" (always on the workers) and "as shipped" (the measured fallback
 // runs the faster of the workers and one thread), run in interleaved rounds of 16 frames, so a
 // change of load on a shared host hits every runner alike. Each figure is the median over the
-// rounds of a round's wall time per frame (each round starts one runner later), with its speed-up
-// over the 1-thread runner in the same rounds; for the fallback, the thread count it chose (the
-// mode of most measured frames, with the share of frames on the workers).
+// rounds of a round's wall time per frame (the runners in a new random order each round), with its
+// speed-up over the 1-thread runner in the same rounds; for the fallback, the thread count it chose
+// (the mode of most measured frames, with the share of frames on the workers); for the shared
+// runners, also the calling thread's CPU time per frame (its share of the work plus its waits
+// spinning; not the time it lost to other processes), which on a loaded host, where the wall-time
+// figures measure the scheduler, says how evenly the work is split.
 #include <benchmark/benchmark.h>
 #include <pthreadpool.h>
 #include <xnnpack.h>
@@ -29,6 +32,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -36,6 +40,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -368,6 +373,12 @@ void per_layer_table() {
 }
 
 // ---------------------------------------------------------------- scaling of ours
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -406,30 +417,38 @@ void scaling_table(int rounds) {
       for (int i = 0; i < 2 * kFramesPerRound; ++i) benchmark::DoNotOptimize(enc->run(rgb)->data());
       runners.push_back(std::move(enc).value());  // warmed up; the fallback past its trial frames
     }
-    std::vector<std::vector<double>> per_round(runners.size());
+    std::vector<std::vector<double>> per_round(runners.size()), cpu_per_round(runners.size());
     std::vector<int> on_workers(runners.size(), 0);
+    std::vector<std::size_t> order(runners.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::mt19937 shuffle_rng(7);
     for (int round = 0; round < rounds; ++round) {
-      for (std::size_t k = 0; k < runners.size(); ++k) {
-        // Each round starts one runner later, so none always follows the same one.
-        const std::size_t i = (k + static_cast<std::size_t>(round)) % runners.size();
+      // A new order each round, so no runner always follows the same one.
+      std::shuffle(order.begin(), order.end(), shuffle_rng);
+      for (const std::size_t i : order) {
+        const double cpu0 = thread_cpu_ms();
         const auto t0 = std::chrono::steady_clock::now();
         for (int f = 0; f < kFramesPerRound; ++f) {
           benchmark::DoNotOptimize(runners[i].run(rgb)->data());
           on_workers[i] += runners[i].ran_on_workers() ? 1 : 0;
         }
+        cpu_per_round[i].push_back((thread_cpu_ms() - cpu0) / kFramesPerRound);
         per_round[i].push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count() /
             kFramesPerRound);
       }
     }
-    const double t1 = median(per_round[0]);
+    const double t1 = median(per_round[0]), cpu1 = median(cpu_per_round[0]);
     std::printf("%dx%d (%u/%zu ops split on 2 threads, %u on 4): 1 thread %.3f", s.w, s.h,
                 runners[1].split_ops(), g_model->ops.size(), runners[3].split_ops(), t1);
     for (std::size_t i = 1; i < runners.size(); ++i) {
       const double t = median(per_round[i]);
       std::printf(" | %s %.3f = %.2fx", kRunners[i].name, t, t1 / t);
-      if (kRunners[i].fallback) {
+      if (!kRunners[i].fallback) {
+        const double cpu = median(cpu_per_round[i]);
+        std::printf(" (calling thread's CPU %.3f = %.2fx less)", cpu, cpu1 / cpu);
+      } else {
         const double share = static_cast<double>(on_workers[i]) / (rounds * kFramesPerRound);
         std::printf(" (chose %u, %.0f%% of frames on the workers)",
                     share > 0.5 ? kRunners[i].threads : 1u, 100.0 * share);
