@@ -49,7 +49,8 @@ struct RunnerOptions {
   std::uint64_t min_split_work = kDefaultMinSplitWork;
   // Time frames run on the workers and on the calling thread alone and run the faster, so more
   // threads never run slower than one (a loaded or oversubscribed machine, where the workers
-  // wait for each other's time slices). false: every frame runs on the workers (the tests).
+  // wait for each other's time slices); the decision is MeasuredFallback's
+  // (measured_fallback.hpp). false: every frame runs on the workers (the tests).
   bool measured_fallback = true;
 };
 
