@@ -7,9 +7,9 @@
 // faster mode runs, and now and then one frame of the slower one (a re-try), so a change of load
 // is seen. A re-try costs (slow − fast) once; the gap to the next one is chosen so that this is at
 // most 1/32 of the faster mode's time on average: 32 × (slow − fast) / fast frames, at least 32
-// (idle 2-core host, 1 thread 1.7× slower: every 32nd frame, 2.2 %) and at most 1024 (a loaded
-// host where the workers wait 10× longer for each other's time slices: every 288th frame, not
-// every 32nd, which cost 0.4 ms a frame on the shared dev host). Ties go to the calling thread.
+// (1 thread 1.7× slower: every 32nd frame, 2.2 %) and at most 1024 (a loaded host where the
+// workers wait 10× longer for each other's time slices: every 288th frame, where every 32nd would
+// add 28 % to the frame time). Ties go to the calling thread.
 //
 // Each mode's time is a moving average: a frame of the mode being run counts 1/8 (about the last
 // 8 frames); a re-try frame counts 1/2, so the slower mode's figure follows a change of load
