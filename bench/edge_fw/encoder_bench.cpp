@@ -240,6 +240,9 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads) {
     return;
   }
   const auto rgb = test_image(s);
+  // Warm-up, so the figure is the steady state: past the fallback's trial frames (0..7, half of
+  // them on the workers whatever they cost), caches warm.
+  for (int i = 0; i < 16; ++i) benchmark::DoNotOptimize(enc->run(rgb)->data());
   for (auto _ : state) benchmark::DoNotOptimize(enc->run(rgb)->data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
