@@ -10,19 +10,29 @@
 //               built with cv::dnn layers (no encoder ONNX is exported).
 // All three also run on all threads ("/threads:all", N = std::thread::hardware_concurrency()):
 // ours with an N-worker GraphRunner, XNNPACK with a pthreadpool of N, OpenCV with setNumThreads(N).
-// Ours also runs on 2 threads for the scaling table: "/threads:2/shared" always on the workers,
-// "/threads:2" as shipped (the measured fallback runs the faster of workers and one thread);
-// wall time throughout (a speed-up is a wall-time ratio), and how many ops each split shares.
-// After the runs it prints the ratios, MAC/s against this CPU's peak, and a per-layer table
-// (ours vs XNNPACK at 320×240).
+// After the runs it prints the ratios, MAC/s against this CPU's peak, the scaling table of ours
+// (below) and a per-layer table (ours vs XNNPACK at 320×240).
+//
+// The scaling table (--scaling_rounds=N, default 25; 0 skips it): at both sizes, runners of 1, 2
+// and 4 threads, each "shared" (always on the workers) and "as shipped" (the measured fallback
+// runs the faster of the workers and one thread), run in interleaved rounds of 16 frames, so a
+// change of load on a shared host hits every runner alike. Each figure is the median over the
+// rounds of a round's wall time per frame (the runners in a new random order each round), with its
+// speed-up over the 1-thread runner in the same rounds; for the fallback, the thread count it chose
+// (the mode of most measured frames, with the share of frames on the workers); for the shared
+// runners, also the calling thread's CPU time per frame (its share of the work plus its waits
+// spinning; not the time it lost to other processes), which on a loaded host, where the wall-time
+// figures measure the scheduler, says how evenly the work is split.
 #include <benchmark/benchmark.h>
 #include <pthreadpool.h>
 #include <xnnpack.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -30,6 +40,7 @@
 #include <memory>
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
+#include <random>
 #include <string>
 #include <thread>
 #include <vector>
@@ -220,8 +231,6 @@ std::uint32_t all_threads() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
-std::map<std::pair<int, std::uint32_t>, std::uint32_t> g_split_ops;  // (size, threads) → ops split
-
 void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true,
                   bool fuse = true) {
   const Size s = kSizes[size];
@@ -233,10 +242,12 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
     return;
   }
   const auto rgb = test_image(s);
+  // Warm-up, so the figure is the steady state: past the fallback's trial frames (0..7, half of
+  // them on the workers whatever they cost), caches warm.
+  for (int i = 0; i < 16; ++i) benchmark::DoNotOptimize(enc->run(rgb)->data());
   for (auto _ : state) benchmark::DoNotOptimize(enc->run(rgb)->data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  g_split_ops[{size, threads}] = enc->split_ops();
   state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
                  std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
                  "/" + std::to_string(g_model->ops.size()) + " ops split, " +
@@ -395,12 +406,100 @@ void per_layer_table() {
   }
 }
 
+// ---------------------------------------------------------------- scaling of ours
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+// See the file comment: 1, 2 and 4 threads, shared and as shipped, interleaved rounds.
+void scaling_table(int rounds) {
+  constexpr int kFramesPerRound = 16;
+  struct Runner {
+    const char* name;
+    std::uint32_t threads;
+    bool fallback;
+  };
+  constexpr std::array<Runner, 5> kRunners = {{{"1 thread", 1, true},
+                                               {"2 shared", 2, false},
+                                               {"2 as shipped", 2, true},
+                                               {"4 shared", 4, false},
+                                               {"4 as shipped", 4, true}}};
+  std::printf(
+      "\nscaling of ours (wall ms per frame, median of %d interleaved rounds of %d frames; "
+      "speed-up over 1 thread in the same rounds; %u hardware threads here):\n",
+      rounds, kFramesPerRound, all_threads());
+  for (int size = 0; size < 2; ++size) {
+    const Size s = kSizes[size];
+    const auto rgb = test_image(s);
+    std::vector<model::GraphRunner> runners;
+    for (const Runner& r : kRunners) {
+      auto enc =
+          model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
+                                     {.threads = r.threads, .measured_fallback = r.fallback});
+      if (!enc) {
+        std::printf("  %s refused: %s\n", r.name, enc.error().describe().c_str());
+        return;
+      }
+      for (int i = 0; i < 2 * kFramesPerRound; ++i) benchmark::DoNotOptimize(enc->run(rgb)->data());
+      runners.push_back(std::move(enc).value());  // warmed up; the fallback past its trial frames
+    }
+    std::vector<std::vector<double>> per_round(runners.size()), cpu_per_round(runners.size());
+    std::vector<int> on_workers(runners.size(), 0);
+    std::vector<std::size_t> order(runners.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::mt19937 shuffle_rng(7);
+    for (int round = 0; round < rounds; ++round) {
+      // A new order each round, so no runner always follows the same one.
+      std::shuffle(order.begin(), order.end(), shuffle_rng);
+      for (const std::size_t i : order) {
+        const double cpu0 = thread_cpu_ms();
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int f = 0; f < kFramesPerRound; ++f) {
+          benchmark::DoNotOptimize(runners[i].run(rgb)->data());
+          on_workers[i] += runners[i].ran_on_workers() ? 1 : 0;
+        }
+        cpu_per_round[i].push_back((thread_cpu_ms() - cpu0) / kFramesPerRound);
+        per_round[i].push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count() /
+            kFramesPerRound);
+      }
+    }
+    const double t1 = median(per_round[0]), cpu1 = median(cpu_per_round[0]);
+    std::printf("%dx%d (%u/%zu ops split on 2 threads, %u on 4): 1 thread %.3f", s.w, s.h,
+                runners[1].split_ops(), g_model->ops.size(), runners[3].split_ops(), t1);
+    for (std::size_t i = 1; i < runners.size(); ++i) {
+      const double t = median(per_round[i]);
+      std::printf(" | %s %.3f = %.2fx", kRunners[i].name, t, t1 / t);
+      if (!kRunners[i].fallback) {
+        const double cpu = median(cpu_per_round[i]);
+        std::printf(" (calling thread's CPU %.3f = %.2fx less)", cpu, cpu1 / cpu);
+      } else {
+        const double share = static_cast<double>(on_workers[i]) / (rounds * kFramesPerRound);
+        std::printf(" (chose %u, %.0f%% of frames on the workers)",
+                    share > 0.5 ? kRunners[i].threads : 1u, 100.0 * share);
+      }
+    }
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  int scaling_rounds = 25;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
+    if (a.rfind("--scaling_rounds=", 0) == 0) scaling_rounds = std::stoi(a.substr(17));
   }
   Result<model::ModelFile> r = model::load_model_file(g_model_path);
   if (!r) {
@@ -426,16 +525,6 @@ int main(int argc, char** argv) {
             ("Edgegrasp/" + tag + "/threads:1/unfused").c_str(),
             [size](benchmark::State& st) { BM_Edgegrasp(st, size, 1, true, false); });
         unfused->Unit(benchmark::kMillisecond);
-      }
-      if (all) {  // the scaling table's middle column
-        auto* two = benchmark::RegisterBenchmark(
-            ("Edgegrasp/" + tag + "/threads:2").c_str(),
-            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2); });
-        two->Unit(benchmark::kMillisecond)->UseRealTime();
-        auto* shared = benchmark::RegisterBenchmark(
-            ("Edgegrasp/" + tag + "/threads:2/shared").c_str(),
-            [size](benchmark::State& st) { BM_Edgegrasp(st, size, 2, false); });
-        shared->Unit(benchmark::kMillisecond)->UseRealTime();
       }
       auto* x = benchmark::RegisterBenchmark(
           ("Xnnpack/" + tag + th).c_str(),
@@ -491,26 +580,6 @@ int main(int argc, char** argv) {
           ours_1_wall / ours_n);
     }
   }
-  std::printf("\nscaling of ours (wall time, ms; speed-up over 1 thread; ops split of %zu):\n",
-              g_model->ops.size());
-  for (int size = 0; size < 2; ++size) {
-    const std::string base =
-        "Edgegrasp/" + std::to_string(kSizes[size].w) + "x" + std::to_string(kSizes[size].h);
-    const auto wall = [&](const std::string& n) {
-      const auto it = rep.wall.find(n);
-      return it == rep.wall.end() ? 0.0 : it->second;
-    };
-    const double t1 = wall(base + "/threads:1"), t2s = wall(base + "/threads:2/shared/real_time"),
-                 t2 = wall(base + "/threads:2/real_time"),
-                 tn = wall(base + "/threads:all/real_time");
-    if (t1 > 0 && t2s > 0 && t2 > 0 && tn > 0) {
-      std::printf(
-          "%s: 1 thread %.3f | 2 threads shared %.3f = %.2fx (%u split) | 2 threads "
-          "with fallback %.3f = %.2fx | %u threads %.3f = %.2fx\n",
-          base.c_str() + 10, t1, t2s, t1 / t2s, g_split_ops[{size, 2}], t2, t1 / t2, all_threads(),
-          tn, t1 / tn);
-    }
-  }
   const auto it = rep.gmacs.find("Edgegrasp/320x240/threads:1");
   if (__builtin_cpu_supports("avx512vnni") != 0 && it != rep.gmacs.end()) {
     const double peak = edgegrasp::bench::vnni_peak_gmacs();
@@ -519,6 +588,7 @@ int main(int argc, char** argv) {
         "GMAC/s (a loop of independent vpdpbusd zmm, thread CPU time)\n",
         it->second, 100.0 * it->second / peak, peak);
   }
+  if (scaling_rounds > 0) scaling_table(scaling_rounds);
   per_layer_table();
   xnn_deinitialize();
   return 0;

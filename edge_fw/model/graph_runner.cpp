@@ -52,6 +52,17 @@ std::uint64_t conv_macs(const kernels::Conv2dParams& p) noexcept {
          static_cast<std::uint64_t>(p.out_ch) * static_cast<std::uint64_t>(p.k_h * p.k_w * p.in_ch);
 }
 
+// How far apart (bytes) two neighbouring workers' views of the one conv scratch start: the padded
+// rows both read (k_h − stride_h at each boundary), rounded up to the kernels' alignment. Worker w
+// views the scratch from w times this on and pads only the rows its output rows read there, so the
+// workers' padded rows never overlap (tested: conv2d_rows reads only conv2d_rows_input's rows).
+std::size_t worker_scratch_step(const kernels::Conv2dParams& p, kernels::Isa isa) noexcept {
+  const std::int32_t shared_rows = std::max(0, p.k_h - p.stride_h);
+  const std::size_t row_bytes = kernels::conv2d_scratch_bytes(p, isa) /
+                                static_cast<std::size_t>(kernels::conv2d_padded_rows(p));
+  return align_up(static_cast<std::size_t>(shared_rows) * row_bytes);
+}
+
 std::string size_text(std::int32_t h, std::int32_t w) {
   return std::to_string(h) + "x" + std::to_string(w);
 }
@@ -114,8 +125,8 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   r.plan_steps(model);
   r.pack_weights(model);  // before fuse_steps: it reads step i as model op i
   r.fuse_steps(options);
+  r.plan_split(options);  // before the arena: a split conv's workers need scratch views
   r.plan_arena(options.plan);
-  r.plan_split(options);
   return r;
 }
 
@@ -197,7 +208,8 @@ void GraphRunner::plan_steps(const ModelFile& model) {
   packed_size_ = packed_total;
 }
 
-// Places every tensor in the arena (first fit, in op order) and the scratch after them.
+// Places every tensor in the arena (first fit, in op order) and the scratch after them, with
+// room for the workers' shifted views of it if a conv is split (worker_scratch_step).
 void GraphRunner::plan_arena(ArenaPlan plan) {
   // Lifetimes: a tensor lives from the op that writes it (tensor 0: before op 0) to the last op
   // that reads it; the latent lives to the end.
@@ -235,8 +247,12 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
       std::erase_if(live, [i](const Block& b) { return b.last_use <= i; });
     }
   }
+  std::size_t step = 0;
+  for (const Step& s : steps_) {
+    if (s.is_conv && s.split) step = std::max(step, worker_scratch_step(s.conv.params, isa_));
+  }
   scratch_offset_ = peak;
-  arena_size_ = peak + align_up(scratch_size_);
+  arena_size_ = peak + align_up(scratch_size_) + step * (threads_ - 1);
   arena_ = allocate(arena_size_);
 }
 
@@ -309,8 +325,8 @@ std::span<const std::int8_t> GraphRunner::tensor(std::uint32_t t) const noexcept
       tensors_[t].shape.elements()};
 }
 
-std::span<std::byte> GraphRunner::scratch() noexcept {
-  return {arena_.get() + scratch_offset_, scratch_size_};
+std::span<std::byte> GraphRunner::scratch(std::size_t shift) noexcept {
+  return {arena_.get() + scratch_offset_ + shift, scratch_size_};
 }
 
 Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8_t> rgb) {
@@ -324,7 +340,7 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
     run_alone(rgb);
     return tensor(latent_);
   }
-  ran_on_workers_ = choose_workers();
+  ran_on_workers_ = !measured_fallback_ || fallback_.next_on_workers();
   const auto t0 = std::chrono::steady_clock::now();
   if (ran_on_workers_) {
     run_on_workers(rgb);
@@ -332,23 +348,11 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
     run_alone(rgb);
   }
   if (measured_fallback_) {
-    const double ns =
-        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count();
-    double& mean = frame_ns_[ran_on_workers_ ? 1 : 0];
-    mean = mean == 0.0 ? ns : mean + (ns - mean) / 8;  // about the last 8 frames of this mode
-    ++frames_;
+    fallback_.record(
+        ran_on_workers_,
+        std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count());
   }
   return tensor(latent_);
-}
-
-// The measured fallback: frames 0..7 alternate the two modes; afterwards the faster runs, and
-// every 32nd frame the other one, so a change of load is seen within ~32 frames at a cost of
-// 1/32 of the difference.
-bool GraphRunner::choose_workers() const noexcept {
-  if (!measured_fallback_) return true;
-  if (frames_ < 8) return frames_ % 2 == 0;
-  const bool workers_faster = frame_ns_[1] < frame_ns_[0];
-  return frames_ % 32 == 0 ? !workers_faster : workers_faster;
 }
 
 void GraphRunner::run_alone(std::span<const std::uint8_t> rgb) noexcept {
@@ -382,11 +386,13 @@ void GraphRunner::run_steps_job(void* self, std::uint32_t worker) noexcept {
   r->run_steps(worker, r->pool_->size());
 }
 
-// One worker's part of the frame. Each phase of a split op writes disjoint rows/elements; a
-// sync() publishes them before any worker reads them (the next phase reads whole tensors) and
-// before worker 0 reuses the scratch. Ops too small to split run on worker 0 alone, back to
-// back, with one sync() before the next split op reads their output. Every worker makes the
-// same sync() calls: they depend on the ops' split flags only.
+// One worker's part of the frame. A split op writes disjoint rows/elements; a sync() publishes
+// them before any worker reads them (the next op reads whole tensors), so a frame has one sync()
+// after the preprocessing and one after each split op. A split conv needs none inside: each
+// worker pads the input rows its own output rows read into its own view of the scratch
+// (worker_scratch_step), which no other worker's rows overlap. Ops too small to
+// split run on worker 0 alone, back to back, with one sync() before the next split op reads their
+// output. Every worker makes the same sync() calls: they depend on the ops' split flags only.
 void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
   const TensorShape in = tensors_[0].shape;
   const Range pre = share(in.h, w, workers);
@@ -406,21 +412,19 @@ void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
     }
     if (s.is_conv) {
       const kernels::Conv2dParams& p = s.conv.params;
-      const Range pad = share(kernels::conv2d_padded_rows(p), w, workers);
-      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), scratch(),
-                          static_cast<std::int32_t>(pad.begin), static_cast<std::int32_t>(pad.end));
-      pool_->sync();
       const Range rows = share(kernels::conv2d_out_h(p), w, workers);
+      const auto begin = static_cast<std::int32_t>(rows.begin);
+      const auto end = static_cast<std::int32_t>(rows.end);
+      const kernels::RowRange pad = kernels::conv2d_rows_input(p, begin, end);
+      const std::span<std::byte> view = scratch(w * worker_scratch_step(p, isa_));
+      kernels::conv2d_pad(p, isa_, tensor(s.conv.in), view, pad.begin, pad.end);
       const std::span<const std::byte> packed{packed_.get() + s.conv.packed_offset,
                                               s.conv.packed_size};
       if (s.fused) {
-        kernels::conv2d_rows_add(p, isa_, packed, scratch(), s.fused_add, tensor(other_input(s)),
-                                 tensor_mut(s.add.out), static_cast<std::int32_t>(rows.begin),
-                                 static_cast<std::int32_t>(rows.end));
+        kernels::conv2d_rows_add(p, isa_, packed, view, s.fused_add, tensor(other_input(s)),
+                                 tensor_mut(s.add.out), begin, end);
       } else {
-        kernels::conv2d_rows(p, isa_, packed, scratch(), tensor_mut(s.conv.out),
-                             static_cast<std::int32_t>(rows.begin),
-                             static_cast<std::int32_t>(rows.end));
+        kernels::conv2d_rows(p, isa_, packed, view, tensor_mut(s.conv.out), begin, end);
       }
     } else {
       // Element ranges in whole 64-byte lines, so no two workers write one cache line.

@@ -17,3 +17,5 @@ edgegrasp_add_test(edge_fw_preprocess_test SOURCES preprocess_test.cpp LIBS edge
 # Conv+ADD fusion against the unfused kernels (tile remainders on every Isa, whole models).
 edgegrasp_add_test(edge_fw_fused_conv_add_test SOURCES fused_conv_add_test.cpp
                    LIBS edgegrasp::edge_fw edgegrasp::test_support)
+edgegrasp_add_test(edge_fw_measured_fallback_test SOURCES measured_fallback_test.cpp
+                   LIBS edgegrasp::edge_fw)

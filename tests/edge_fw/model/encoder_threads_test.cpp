@@ -36,7 +36,7 @@ struct Size {
   std::int32_t h, w;
 };
 
-// Given a model, when the same random frames go through runners of 1, 2, 3 and 5 threads
+// Given a model, when the same random frames go through runners of 1, 2, 3, 4 and 5 threads
 // (kKeepAll; every op split, or the default split), then every tensor of every frame is
 // identical to the one-thread runner's.
 void expect_threads_match_one_thread(const model::ModelFile& m, const std::vector<Size>& sizes) {
@@ -51,7 +51,7 @@ void expect_threads_match_one_thread(const model::ModelFile& m, const std::vecto
       EXPECT_EQ(one->threads(), 1u);
       EXPECT_EQ(one->split_ops(), 0u);
       for (const std::uint64_t min_split : {std::uint64_t{0}, model::kDefaultMinSplitWork}) {
-        for (const std::uint32_t n : {2u, 3u, 5u}) {
+        for (const std::uint32_t n : {2u, 3u, 4u, 5u}) {
           SCOPED_TRACE(std::to_string(n) + " threads, split " + std::to_string(min_split));
           auto many = model::GraphRunner::create(m, s.h, s.w, isa,
                                                  {.plan = keep_all,
@@ -141,6 +141,25 @@ TEST(EncoderThreads, DefaultSplit_FallsBackToOneThreadForSmallOps) {
   const auto eight = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = 8});
   ASSERT_TRUE(eight);
   EXPECT_EQ(eight->split_ops(), m.ops.size() - 1);
+}
+
+// Given 320×240 frames, the workers' views of the one conv scratch are shifted by the padded rows
+// neighbours share (2 rows of a 3×3 conv's 42-pixel rows), so each extra worker adds that much to
+// the arena, not a scratch of its own.
+TEST(EncoderThreads, SharedScratch_GrowsTheArenaByTheSharedRowsPerWorker) {
+  const model::ModelFile m = load(test::golden_dir() + "random_model.egm");
+  std::vector<std::size_t> arena;
+  for (const std::uint32_t n : {1u, 2u, 4u}) {
+    const auto r = model::GraphRunner::create(m, 240, 320, kernels::best_isa(), {.threads = n});
+    ASSERT_TRUE(r);
+    arena.push_back(r->arena_bytes());
+  }
+  const auto one = model::GraphRunner::create(m, 240, 320, kernels::best_isa());
+  ASSERT_TRUE(one);
+  const std::size_t step = arena[1] - arena[0];
+  EXPECT_GT(arena[1], arena[0]);
+  EXPECT_EQ(arena[2] - arena[0], 3 * step);
+  EXPECT_LT(step, one->scratch_bytes() / 16);
 }
 
 // Given the measured fallback, the first 8 frames alternate workers and the calling thread alone

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/edge_fw/model/measured_fallback.hpp"
 #include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
 
@@ -47,7 +48,8 @@ struct RunnerOptions {
   std::uint64_t min_split_work = kDefaultMinSplitWork;
   // Time frames run on the workers and on the calling thread alone and run the faster, so more
   // threads never run slower than one (a loaded or oversubscribed machine, where the workers
-  // wait for each other's time slices). false: every frame runs on the workers (the tests).
+  // wait for each other's time slices); the decision is MeasuredFallback's
+  // (measured_fallback.hpp). false: every frame runs on the workers (the tests).
   bool measured_fallback = true;
   // With ArenaPlan::kReuse: run a CONV2D whose output only the next op, an ADD, reads (and that
   // is not the latent) as one step with that ADD (kernels::conv2d_add): the conv's tensor is then
@@ -75,11 +77,12 @@ class GraphRunner {
   // out the arena. Refuses (kInvalidArgument) a size outside 1..8192 or threads outside
   // 1..kMaxThreads (where = "arguments"), and (kUnsupportedShape, where = "op i") a size for which
   // some op's output is empty or an ADD's inputs disagree. With threads > 1 the pool (threads − 1
-  // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's padded-input
-  // rows, then its output rows) or an ADD's elements go to the workers in contiguous ranges with a
-  // barrier between phases. Workers need no scratch of their own: they fill disjoint rows of the
-  // one padded input, and the kernels keep their accumulators in registers. Every thread count and
-  // split gives bit-identical output.
+  // threads) is made here, once. A split op's rows (the preprocessed input's, a conv's output
+  // rows) or an ADD's elements go to the workers in one contiguous range each, with one barrier
+  // after each split op. Each worker pads the input rows its output rows read into its own view
+  // of the one conv scratch, shifted by the rows neighbours share (k_h − stride_h; the arena grows
+  // by that much per extra worker), so a conv needs no barrier between padding and computing.
+  // Every thread count and split gives bit-identical output.
   // The CONV2D + ADD pairs are fused here too (RunnerOptions::fuse_conv_add), before the arena.
   static Result<GraphRunner> create(const ModelFile& model, std::int32_t height, std::int32_t width,
                                     kernels::Isa isa, const RunnerOptions& options = {});
@@ -153,12 +156,11 @@ class GraphRunner {
   void plan_split(const RunnerOptions& options);
 
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
-  std::span<std::byte> scratch() noexcept;
+  std::span<std::byte> scratch(std::size_t shift = 0) noexcept;  // a worker's view from `shift` on
   static std::uint32_t other_input(const Step& s) noexcept;
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
-  bool choose_workers() const noexcept;
   void run_steps(std::uint32_t worker, std::uint32_t workers) noexcept;
   static void run_steps_job(void* self, std::uint32_t worker) noexcept;
 
@@ -176,12 +178,9 @@ class GraphRunner {
   std::uint32_t threads_ = 1;
   std::span<const std::uint8_t> rgb_;  // the frame run() is working on (read by the workers)
   std::unique_ptr<WorkerPool, PoolDelete> pool_;  // null when threads = 1 or no op is split
-  // The measured fallback: mean frame time (ns, moving average) alone [0] and on the workers
-  // [1], and the frames run so far.
   bool measured_fallback_ = false;
   bool ran_on_workers_ = false;
-  double frame_ns_[2] = {0.0, 0.0};
-  std::uint64_t frames_ = 0;
+  MeasuredFallback fallback_;  // fed each frame's wall time when measured_fallback_
 };
 
 }  // namespace edgegrasp::edge_fw::model
