@@ -30,9 +30,19 @@ TEST(Result, Error_IsNotOkAndDescribesWhereAndWhat) {
   EXPECT_EQ(bare.describe(), "no where");
 }
 
+TEST(Result, Void_IsOkByDefaultOrHoldsTheError) {
+  const Result<void> done;
+  EXPECT_TRUE(done);
+  EXPECT_EQ(done.error().code, ErrorCode::kOk);
+  const Result<void> refused = Error{ErrorCode::kCodingFailed, "jpeg:q75", "tjCompress2: oops"};
+  EXPECT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kCodingFailed);
+  EXPECT_EQ(refused.error().describe(), "jpeg:q75: tjCompress2: oops");
+}
+
 TEST(Result, CodeNames_AreDistinct) {
   std::vector<std::string_view> names;
-  for (int e = 0; e <= static_cast<int>(ErrorCode::kUnsupportedShape); ++e) {
+  for (int e = 0; e <= static_cast<int>(ErrorCode::kUnavailable); ++e) {
     names.push_back(to_string(static_cast<ErrorCode>(e)));
     EXPECT_NE(names.back(), "unknown error") << e;
   }

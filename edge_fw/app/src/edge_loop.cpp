@@ -162,11 +162,11 @@ bool EdgeLoop::capture_and_send() {
   if (f.decision.chosen().scheme == offload::Scheme::kLocal) return detect_locally(f, t1);
   if (!linked()) return false;  // only LOCAL runs while the link is down
   auto& encoder = *encoders_[f.decision.option];
-  std::string error;
-  if (!encoder.encode(rgb_, to_us(f.info.timestamp), frame_, error)) {
+  if (const auto encoded = encoder.encode(rgb_, to_us(f.info.timestamp), frame_); !encoded) {
     ++totals_.encode_errors;
     log_event(log_, "encode_error",
-              "\"option\":" + quoted(encoder.name()) + ",\"error\":" + quoted(error));
+              "\"option\":" + quoted(encoder.name()) +
+                  ",\"error\":" + quoted(encoded.error().describe()));
     selector_.set_available(f.decision.option, false);
     return false;
   }

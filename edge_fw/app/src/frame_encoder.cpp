@@ -31,12 +31,12 @@ void image_frame_fields(protocol::Frame& f, protocol::Scheme scheme, std::int32_
   f.zero_point = 0;
 }
 
-bool check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::int32_t w,
-                std::string& error) {
-  if (rgb.size() == rgb_bytes(h, w)) return true;
-  error = "image of " + std::to_string(rgb.size()) + " bytes, expected " + std::to_string(h) + "x" +
-          std::to_string(w) + "x3";
-  return false;
+// The refusal model::Encoder::run gives a LATENT frame of the wrong size, for the other schemes.
+Result<void> check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::int32_t w) {
+  if (rgb.size() == rgb_bytes(h, w)) return {};
+  return Error{ErrorCode::kInvalidArgument, "input",
+               "image of " + std::to_string(rgb.size()) + " bytes, expected " + std::to_string(h) +
+                   "x" + std::to_string(w) + "x3"};
 }
 
 class LatentEncoder final : public FrameEncoder {
@@ -50,24 +50,21 @@ class LatentEncoder final : public FrameEncoder {
   protocol::Scheme scheme() const override { return protocol::Scheme::kLatent; }
   const std::string& name() const override { return name_; }
 
-  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
-              std::string& error) override {
+  Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out) override {
     const auto latent = encoder_.run(rgb);
-    if (!latent) {
-      error = latent.error().message;  // "image of N bytes, expected HxWx3", as the others say
-      return false;
-    }
+    if (!latent) return latent.error();  // "input: image of N bytes, expected HxWx3"
     const auto coded = codec::encode_latent(*latent, model_.tables, stream_);
     if (coded.error != entropy::Error::kOk) {
-      error = "rANS coding failed: " + std::string(entropy::to_string(coded.error));
-      return false;
+      return Error{ErrorCode::kCodingFailed, name_,
+                   "rANS coding failed: " + std::string(entropy::to_string(coded.error))};
     }
     auto data = std::move(out.data);  // keep the caller's capacity
     out = codec::latent_frame(model_, encoder_.latent_shape(), encoder_.input_height(),
                               encoder_.input_width(), {}, capture_us);
     data.assign(stream_.begin(), stream_.begin() + static_cast<std::ptrdiff_t>(coded.bytes));
     out.data = std::move(data);
-    return true;
+    return {};
   }
 
  private:
@@ -82,12 +79,12 @@ class RawEncoder final : public FrameEncoder {
   RawEncoder(std::int32_t h, std::int32_t w) : h_(h), w_(w) {}
   protocol::Scheme scheme() const override { return protocol::Scheme::kRaw; }
   const std::string& name() const override { return name_; }
-  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
-              std::string& error) override {
-    if (!check_size(rgb, h_, w_, error)) return false;
+  Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out) override {
+    if (auto size = check_size(rgb, h_, w_); !size) return size;
     image_frame_fields(out, protocol::Scheme::kRaw, h_, w_, capture_us);
     out.data.assign(rgb.begin(), rgb.end());
-    return true;
+    return {};
   }
 
  private:
@@ -113,19 +110,19 @@ class JpegEncoder final : public FrameEncoder {
 
   protocol::Scheme scheme() const override { return protocol::Scheme::kJpeg; }
   const std::string& name() const override { return name_; }
-  bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us, protocol::Frame& out,
-              std::string& error) override {
-    if (!check_size(rgb, h_, w_, error)) return false;
+  Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out) override {
+    if (auto size = check_size(rgb, h_, w_); !size) return size;
     unsigned char* dst = buffer_.data();
     unsigned long size = buffer_.size();
     if (tjCompress2(handle_, rgb.data(), w_, 0, h_, TJPF_RGB, &dst, &size, TJSAMP_420, quality_,
                     TJFLAG_NOREALLOC | TJFLAG_FASTDCT) != 0) {
-      error = std::string("JPEG compression failed: ") + tjGetErrorStr2(handle_);
-      return false;
+      return Error{ErrorCode::kCodingFailed, name_,
+                   std::string("JPEG compression failed: ") + tjGetErrorStr2(handle_)};
     }
     image_frame_fields(out, protocol::Scheme::kJpeg, h_, w_, capture_us);
     out.data.assign(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(size));
-    return true;
+    return {};
   }
 
  private:
@@ -139,16 +136,15 @@ class JpegEncoder final : public FrameEncoder {
 
 }  // namespace
 
-std::unique_ptr<FrameEncoder> make_latent_encoder(const model::ModelFile& model, std::string name,
-                                                  std::int32_t height, std::int32_t width,
-                                                  std::uint32_t threads, std::string& error) {
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile& model,
+                                                          std::string name, std::int32_t height,
+                                                          std::int32_t width,
+                                                          std::uint32_t threads) {
   auto encoder =
       model::Encoder::create(model, height, width, kernels::best_isa(), {.threads = threads});
-  if (!encoder) {
-    error = encoder.error().describe();
-    return nullptr;
-  }
-  return std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name));
+  if (!encoder) return encoder.error();
+  return std::unique_ptr<FrameEncoder>(
+      std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name)));
 }
 
 std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width) {
@@ -159,25 +155,25 @@ bool have_jpeg() noexcept {
   return EDGEGRASP_EDGE_APP_HAVE_JPEG != 0;
 }
 
-std::unique_ptr<FrameEncoder> make_jpeg_encoder(std::int32_t height, std::int32_t width,
-                                                int quality, std::string& error) {
+Result<std::unique_ptr<FrameEncoder>> make_jpeg_encoder(std::int32_t height, std::int32_t width,
+                                                        int quality) {
 #if EDGEGRASP_EDGE_APP_HAVE_JPEG
   if (quality < 1 || quality > 100) {
-    error = "JPEG quality " + std::to_string(quality) + " is not in 1..100";
-    return nullptr;
+    return Error{ErrorCode::kInvalidArgument, "",
+                 "JPEG quality " + std::to_string(quality) + " is not in 1..100"};
   }
   tjhandle handle = tjInitCompress();
   if (handle == nullptr) {
-    error = "libturbojpeg: cannot create a compressor";
-    return nullptr;
+    return Error{ErrorCode::kUnavailable, "libturbojpeg", "cannot create a compressor"};
   }
-  return std::make_unique<JpegEncoder>(height, width, quality, handle);
+  return std::unique_ptr<FrameEncoder>(
+      std::make_unique<JpegEncoder>(height, width, quality, handle));
 #else
   (void)height;
   (void)width;
   (void)quality;
-  error = "this build has no libturbojpeg (libturbojpeg0-dev for the target): no JPEG scheme";
-  return nullptr;
+  return Error{ErrorCode::kUnavailable, "",
+               "this build has no libturbojpeg (libturbojpeg0-dev for the target): no JPEG scheme"};
 #endif
 }
 

@@ -235,9 +235,10 @@ int run(const Options& o) {
   std::string error;
   const bool all = o.scheme == "auto";
   if (all || o.scheme == "latent") {
-    auto e = app::make_latent_encoder(model, "latent" + std::to_string(o.point), o.height, o.width,
-                                      o.threads, error);
-    if (!e) throw std::runtime_error("encoder: " + error);
+    auto made = app::make_latent_encoder(model, "latent" + std::to_string(o.point), o.height,
+                                         o.width, o.threads);
+    if (!made) throw std::runtime_error("encoder: " + made.error().describe());
+    auto e = std::move(made).value();
     specs.push_back({e->name(), offload::Scheme::kLatent,
                      acc("point" + std::to_string(o.point), original), 3000.0,
                      std::chrono::milliseconds(30), std::chrono::milliseconds(25)});
@@ -245,8 +246,9 @@ int run(const Options& o) {
   }
   if ((all && app::have_jpeg()) || o.scheme == "jpeg") {
     for (int q : o.jpeg_qualities) {
-      auto e = app::make_jpeg_encoder(o.height, o.width, q, error);
-      if (!e) throw std::runtime_error(error);
+      auto made = app::make_jpeg_encoder(o.height, o.width, q);
+      if (!made) throw std::runtime_error(made.error().describe());
+      auto e = std::move(made).value();
       specs.push_back({"jpeg" + std::to_string(q), offload::Scheme::kJpeg,
                        o.jpeg_accuracy >= 0 ? o.jpeg_accuracy : original, 15000.0,
                        std::chrono::milliseconds(5), std::chrono::milliseconds(20)});

@@ -74,14 +74,18 @@ struct EdgeClient::Impl {
   bool plan(int w, int h, std::string& error) {
     if (encoder && w == width && h == height) return true;
     encoder.reset();
-    if (config.scheme == "latent") {
-      encoder = app::make_latent_encoder(*model, name, h, w, config.threads, error);
-    } else if (config.scheme == "jpeg") {
-      encoder = app::make_jpeg_encoder(h, w, config.jpeg_quality, error);
+    if (config.scheme == "latent" || config.scheme == "jpeg") {
+      auto made = config.scheme == "latent"
+                      ? app::make_latent_encoder(*model, name, h, w, config.threads)
+                      : app::make_jpeg_encoder(h, w, config.jpeg_quality);
+      if (!made) {
+        error = made.error().describe();
+        return false;
+      }
+      encoder = std::move(made).value();
     } else {
       encoder = app::make_raw_encoder(h, w);
     }
-    if (!encoder) return false;
     width = w;
     height = h;
     at_size.reset();
@@ -282,7 +286,10 @@ SubmitStatus EdgeClient::submit(const std::uint8_t* data, std::size_t bytes, int
   const auto capture_us = static_cast<std::uint64_t>(
       std::chrono::duration_cast<std::chrono::microseconds>(f.submitted.time_since_epoch())
           .count());
-  if (!d.encoder->encode(rgb, capture_us, d.frame, error)) return SubmitStatus::kEncodeError;
+  if (const auto encoded = d.encoder->encode(rgb, capture_us, d.frame); !encoded) {
+    error = encoded.error().describe();
+    return SubmitStatus::kEncodeError;
+  }
   f.encode_ms = ms(SteadyClock::now() - f.submitted);
   f.payload_bytes = d.frame.data.size();
   const auto id = d.robot_link->send(d.frame);

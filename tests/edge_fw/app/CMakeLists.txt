@@ -1,5 +1,7 @@
 edgegrasp_add_test(edge_app_grasp_selector_test PREFIX app. SOURCES grasp_selector_test.cpp
                    LIBS edgegrasp::edge_app)
+edgegrasp_add_test(edge_app_frame_encoder_test PREFIX app. SOURCES frame_encoder_test.cpp
+                   LIBS edgegrasp::edge_app)
 edgegrasp_add_test(edge_app_gripper_runner_test PREFIX app. SOURCES gripper_runner_test.cpp
                    LIBS edgegrasp::edge_app edgegrasp::hal_canopen edgegrasp::hal_sim
                         edgegrasp::hal_gripper_emu)

@@ -33,6 +33,9 @@ enum class ErrorCode : std::uint8_t {
   kInvalidArgument,   ///< input size or thread count out of range, a frame of the wrong size
   kUnsupportedShape,  ///< at this input size an op's output is empty or an ADD's inputs differ,
                       ///< or an op's parameters are not valid for the kernels
+  // Coding a frame for the wire (app/frame_encoder.hpp):
+  kCodingFailed,  ///< the rANS coder or the JPEG compressor refused the frame (message says why)
+  kUnavailable,   ///< the scheme is not in this build (no libturbojpeg, no OpenCV DNN)
 };
 
 /// Short stable name ("field out of range"), for logs.
@@ -72,6 +75,10 @@ constexpr std::string_view to_string(ErrorCode code) noexcept {
       return "invalid argument";
     case ErrorCode::kUnsupportedShape:
       return "unsupported shape";
+    case ErrorCode::kCodingFailed:
+      return "coding failed";
+    case ErrorCode::kUnavailable:
+      return "not in this build";
   }
   return "unknown error";
 }
@@ -118,6 +125,23 @@ class Result {
 
  private:
   std::optional<T> value_;
+  Error error_;
+};
+
+/// A call that succeeds with no value or refuses: Result<void>{} is success.
+template <>
+class Result<void> {
+ public:
+  Result() = default;
+  Result(Error error) : error_(std::move(error)) {  // NOLINT: implicit by design
+    assert(error_.code != ErrorCode::kOk && "a Result's error must not be kOk");
+  }
+  bool ok() const noexcept { return error_.code == ErrorCode::kOk; }
+  explicit operator bool() const noexcept { return ok(); }
+  /// The error; code kOk on success.
+  const Error& error() const noexcept { return error_; }
+
+ private:
   Error error_;
 };
 

@@ -12,6 +12,7 @@
 
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_file.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/protocol/messages.hpp"
 
 namespace edgegrasp::edge_fw::app {
@@ -23,19 +24,23 @@ class FrameEncoder {
   // A short stable name for logs and configuration: "latent:encoder_1", "jpeg:q75", "raw".
   virtual const std::string& name() const = 0;
   // `rgb` is height x width x 3 (the size given at construction). Writes the whole FRAME into
-  // `out`; false with `error` set when the image has the wrong size or coding failed.
-  virtual bool encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
-                      protocol::Frame& out, std::string& error) = 0;
+  // `out`; refuses with kInvalidArgument ("input": the image has the wrong size) or
+  // kCodingFailed (where: the encoder's name), leaving `out` unspecified.
+  virtual Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                              protocol::Frame& out) = 0;
 };
 
-// The model's step and shapes come from the .egm; `model` must outlive the encoder.
-std::unique_ptr<FrameEncoder> make_latent_encoder(const model::ModelFile& model, std::string name,
-                                                  std::int32_t height, std::int32_t width,
-                                                  std::uint32_t threads, std::string& error);
+// The model's step and shapes come from the .egm; `model` must outlive the encoder. Refuses as
+// model::Encoder::create does (a size or thread count it cannot plan).
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile& model,
+                                                          std::string name, std::int32_t height,
+                                                          std::int32_t width,
+                                                          std::uint32_t threads);
 std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width);
-// nullptr with `error` when this build has no libturbojpeg or the quality is not 1..100.
-std::unique_ptr<FrameEncoder> make_jpeg_encoder(std::int32_t height, std::int32_t width,
-                                                int quality, std::string& error);
+// Refuses with kUnavailable when this build has no libturbojpeg, kInvalidArgument when the
+// quality is not 1..100.
+Result<std::unique_ptr<FrameEncoder>> make_jpeg_encoder(std::int32_t height, std::int32_t width,
+                                                        int quality);
 bool have_jpeg() noexcept;
 
 }  // namespace edgegrasp::edge_fw::app

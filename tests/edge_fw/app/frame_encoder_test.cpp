@@ -1,0 +1,96 @@
+// The edge app's FrameEncoder on the edge's one error convention (result.hpp): each scheme writes
+// its FRAME or refuses with a code, where and message; the factories refuse what they cannot make.
+#include "edgegrasp/edge_fw/app/frame_encoder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "../golden_files.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+
+namespace edgegrasp::edge_fw::app {
+namespace {
+
+TEST(FrameEncoder, Raw_WritesThePixelsOrRefusesTheWrongSize) {
+  auto raw = make_raw_encoder(2, 3);
+  const std::vector<std::uint8_t> rgb(2 * 3 * 3, 7);
+  protocol::Frame frame;
+  const auto ok = raw->encode(rgb, 42, frame);
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_EQ(frame.scheme, protocol::Scheme::kRaw);
+  EXPECT_EQ(frame.capture_us, 42u);
+  EXPECT_EQ(frame.height, 2);
+  EXPECT_EQ(frame.width, 3);
+  EXPECT_EQ(frame.data, rgb);
+
+  const std::vector<std::uint8_t> short_image(5);
+  const auto refused = raw->encode(short_image, 43, frame);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().describe(), "input: image of 5 bytes, expected 2x3x3");
+}
+
+TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  const auto model = model::load_model(bytes);
+  ASSERT_TRUE(model) << model.error().describe();
+  auto made = make_latent_encoder(*model, "latent:test", 29, 37, 1);
+  ASSERT_TRUE(made) << made.error().describe();
+  auto& encoder = *made.value();
+  EXPECT_EQ(encoder.scheme(), protocol::Scheme::kLatent);
+  EXPECT_EQ(encoder.name(), "latent:test");
+
+  const auto rgb = test::read_file(test::golden_dir() + "tiny_29x37.rgb");
+  protocol::Frame frame;
+  const auto ok = encoder.encode(rgb, 7, frame);
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_EQ(frame.scheme, protocol::Scheme::kLatent);
+  EXPECT_EQ(frame.capture_us, 7u);
+  EXPECT_EQ(frame.data, test::read_file(test::golden_dir() + "tiny_29x37.rans"));
+
+  const std::vector<std::uint8_t> wrong(rgb.begin(), rgb.end() - 3);
+  const auto refused = encoder.encode(wrong, 8, frame);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().describe(), "input: image of 3216 bytes, expected 29x37x3");
+}
+
+TEST(FrameEncoder, Latent_RefusesAThreadCountItCannotPlan) {
+  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
+  const auto model = model::load_model(bytes);
+  ASSERT_TRUE(model) << model.error().describe();
+  const auto refused = make_latent_encoder(*model, "latent", 29, 37, 0);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().where, "arguments");
+}
+
+TEST(FrameEncoder, Jpeg_RefusesAQualityOutsideTheRangeOrSaysItIsNotBuilt) {
+  const auto refused = make_jpeg_encoder(2, 3, 0);
+  ASSERT_FALSE(refused);
+  if (!have_jpeg()) {
+    EXPECT_EQ(refused.error().code, ErrorCode::kUnavailable);
+    EXPECT_NE(refused.error().message.find("no libturbojpeg"), std::string::npos);
+    return;
+  }
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().describe(), "JPEG quality 0 is not in 1..100");
+
+  auto made = make_jpeg_encoder(16, 16, 75);
+  ASSERT_TRUE(made) << made.error().describe();
+  EXPECT_EQ(made.value()->name(), "jpeg:q75");
+  const std::vector<std::uint8_t> rgb(16 * 16 * 3, 128);
+  protocol::Frame frame;
+  const auto ok = made.value()->encode(rgb, 1, frame);
+  ASSERT_TRUE(ok) << ok.error().describe();
+  EXPECT_EQ(frame.scheme, protocol::Scheme::kJpeg);
+  ASSERT_GE(frame.data.size(), 2u);
+  EXPECT_EQ(frame.data[0], 0xFF);  // SOI
+  EXPECT_EQ(frame.data[1], 0xD8);
+  EXPECT_FALSE(made.value()->encode(std::vector<std::uint8_t>(3), 2, frame));
+}
+
+}  // namespace
+}  // namespace edgegrasp::edge_fw::app
