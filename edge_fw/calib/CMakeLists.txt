@@ -6,7 +6,6 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_library(edgegrasp_edge_calib
-  src/error.cpp
   src/intrinsics.cpp
   src/rigid_transform.cpp
   src/table_plane.cpp
@@ -21,7 +20,7 @@ target_include_directories(edgegrasp_edge_calib PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(edgegrasp_edge_calib PUBLIC cxx_std_20)
 target_link_libraries(edgegrasp_edge_calib
-  PUBLIC Eigen3::Eigen
+  PUBLIC edgegrasp::edge_fw_result Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json edgegrasp::warnings)
 
 find_package(CLI11 REQUIRED)

@@ -42,7 +42,7 @@ TEST(Result, Void_IsOkByDefaultOrHoldsTheError) {
 
 TEST(Result, CodeNames_AreDistinct) {
   std::vector<std::string_view> names;
-  for (int e = 0; e <= static_cast<int>(ErrorCode::kUnavailable); ++e) {
+  for (int e = 0; e <= static_cast<int>(ErrorCode::kNotConverged); ++e) {
     names.push_back(to_string(static_cast<ErrorCode>(e)));
     EXPECT_NE(names.back(), "unknown error") << e;
   }

@@ -19,13 +19,12 @@ ojson vec(const Eigen::Vector3d& v) {
 }
 
 Error bad(const std::string& field, const std::string& message) {
-  return make_error(ErrorCode::kBadField, field, message);
+  return Error{ErrorCode::kBadField, field, message};
 }
 
 Error read_vec(const json& top, const char* key, Eigen::Vector3d& out) {
   const auto it = top.find(key);
-  if (it == top.end())
-    return make_error(ErrorCode::kMissingField, key, "required field is missing");
+  if (it == top.end()) return Error{ErrorCode::kMissingField, key, "required field is missing"};
   if (!it->is_array() || it->size() != 3) return bad(key, "must be an array of 3 numbers");
   for (std::size_t i = 0; i < 3; ++i) {
     if (!(*it)[i].is_number()) return bad(key, "must be an array of 3 numbers");
@@ -36,8 +35,7 @@ Error read_vec(const json& top, const char* key, Eigen::Vector3d& out) {
 
 Error read_num(const json& top, const char* key, double& out) {
   const auto it = top.find(key);
-  if (it == top.end())
-    return make_error(ErrorCode::kMissingField, key, "required field is missing");
+  if (it == top.end()) return Error{ErrorCode::kMissingField, key, "required field is missing"};
   if (!it->is_number()) return bad(key, "must be a number");
   out = it->get<double>();
   return {};
@@ -45,8 +43,7 @@ Error read_num(const json& top, const char* key, double& out) {
 
 Error read_u64(const json& top, const char* key, std::uint64_t& out) {
   const auto it = top.find(key);
-  if (it == top.end())
-    return make_error(ErrorCode::kMissingField, key, "required field is missing");
+  if (it == top.end()) return Error{ErrorCode::kMissingField, key, "required field is missing"};
   if (!it->is_number_unsigned()) return bad(key, "must be an unsigned integer");
   out = it->get<std::uint64_t>();
   return {};
@@ -82,7 +79,7 @@ Result<ArmGraspMessage> parse_arm_message(std::string_view line) {
   try {
     j = json::parse(line.begin(), line.end());
   } catch (const json::parse_error& e) {
-    return make_error(ErrorCode::kParse, "", std::string("not valid JSON: ") + e.what());
+    return Error{ErrorCode::kParse, "", std::string("not valid JSON: ") + e.what()};
   }
   if (!j.is_object()) return bad("(top level)", "must be a JSON object");
   const auto type = j.find("type");
@@ -92,7 +89,7 @@ Result<ArmGraspMessage> parse_arm_message(std::string_view line) {
   const auto version = j.find("version");
   if (version == j.end() || !version->is_number_integer() ||
       version->get<std::int64_t>() != kArmMessageVersion) {
-    return make_error(ErrorCode::kBadVersion, "version", "this build reads version 1");
+    return Error{ErrorCode::kBadVersion, "version", "this build reads version 1"};
   }
   ArmGraspMessage m;
   GraspPose& p = m.pose;
@@ -105,7 +102,7 @@ Result<ArmGraspMessage> parse_arm_message(std::string_view line) {
     if (!e.ok()) return e;
   }
   const auto rows = j.find("orientation");
-  if (rows == j.end()) return make_error(ErrorCode::kMissingField, "orientation", "missing");
+  if (rows == j.end()) return Error{ErrorCode::kMissingField, "orientation", "missing"};
   if (!rows->is_array() || rows->size() != 3) return bad("orientation", "must be 3 rows of 3");
   for (std::size_t r = 0; r < 3; ++r) {
     const json& row = (*rows)[r];
@@ -117,7 +114,7 @@ Result<ArmGraspMessage> parse_arm_message(std::string_view line) {
     }
   }
   const auto jaws = j.find("jaw_points_mm");
-  if (jaws == j.end()) return make_error(ErrorCode::kMissingField, "jaw_points_mm", "missing");
+  if (jaws == j.end()) return Error{ErrorCode::kMissingField, "jaw_points_mm", "missing"};
   if (!jaws->is_array() || jaws->size() != 2) return bad("jaw_points_mm", "must be 2 points");
   for (std::size_t k = 0; k < 2; ++k) {
     json holder = {{"jaw", (*jaws)[k]}};

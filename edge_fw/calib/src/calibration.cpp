@@ -10,37 +10,37 @@ namespace edgegrasp::edge_fw::calib {
 
 using detail::num;
 
-Error validate(const Calibration& c) {
-  if (Error e = validate(c.intrinsics); !e.ok()) return e;
+Result<void> validate(const Calibration& c) {
+  if (auto valid = validate(c.intrinsics); !valid) return valid.error();
   const Eigen::Matrix3d& r = c.T_base_camera.rotation;
   if (!r.allFinite()) {
-    return make_error(ErrorCode::kBadField, "T_base_camera.rotation", "must be finite");
+    return Error{ErrorCode::kBadField, "T_base_camera.rotation", "must be finite"};
   }
   if (orthonormality_error(r) > 1e-6) {
-    return make_error(
+    return Error{
         ErrorCode::kBadField, "T_base_camera.rotation",
-        "not orthonormal (max |R^T R - I| = " + num(orthonormality_error(r)) + ", allowed 1e-6)");
+        "not orthonormal (max |R^T R - I| = " + num(orthonormality_error(r)) + ", allowed 1e-6)"};
   }
   if (r.determinant() < 0.0) {
-    return make_error(ErrorCode::kBadField, "T_base_camera.rotation",
-                      "a reflection (det = " + num(r.determinant()) + "), not a rotation");
+    return Error{ErrorCode::kBadField, "T_base_camera.rotation",
+                 "a reflection (det = " + num(r.determinant()) + "), not a rotation"};
   }
   if (!c.T_base_camera.translation.allFinite()) {
-    return make_error(ErrorCode::kBadField, "T_base_camera.translation_mm", "must be finite");
+    return Error{ErrorCode::kBadField, "T_base_camera.translation_mm", "must be finite"};
   }
   if (!c.table.normal.allFinite() || std::abs(c.table.normal.norm() - 1.0) > 1e-6) {
-    return make_error(ErrorCode::kBadField, "table.normal",
-                      "must be a unit vector (length " + num(c.table.normal.norm()) + ")");
+    return Error{ErrorCode::kBadField, "table.normal",
+                 "must be a unit vector (length " + num(c.table.normal.norm()) + ")"};
   }
   if (!std::isfinite(c.table.offset_mm)) {
-    return make_error(ErrorCode::kBadField, "table.offset_mm", "must be finite");
+    return Error{ErrorCode::kBadField, "table.offset_mm", "must be finite"};
   }
   const double camera_height = c.table.height_of(c.T_base_camera.translation);
   if (!(camera_height > 0.0)) {
-    return make_error(ErrorCode::kBadField, "table",
-                      "the camera is " + num(camera_height) +
-                          " mm above the table: it must be above it (the normal points up, "
-                          "towards the camera)");
+    return Error{ErrorCode::kBadField, "table",
+                 "the camera is " + num(camera_height) +
+                     " mm above the table: it must be above it (the normal points up, "
+                     "towards the camera)"};
   }
   return {};
 }
@@ -69,10 +69,10 @@ Result<Eigen::Vector3d> pixel_to_table(const Calibration& c, const Eigen::Vector
 
 Result<Eigen::Vector2d> base_to_pixel(const Calibration& c, const Eigen::Vector3d& p_base) {
   const Eigen::Vector3d p = c.T_base_camera.inverse().apply(p_base);
-  if (!p.allFinite()) return make_error(ErrorCode::kInvalidArgument, "point", "must be finite");
+  if (!p.allFinite()) return Error{ErrorCode::kInvalidArgument, "point", "must be finite"};
   if (!(p.z() > 0.0)) {
-    return make_error(ErrorCode::kBehindCamera, "point",
-                      "not in front of the camera (camera Z = " + num(p.z()) + " mm)");
+    return Error{ErrorCode::kBehindCamera, "point",
+                 "not in front of the camera (camera Z = " + num(p.z()) + " mm)"};
   }
   return project(c.intrinsics, p);
 }

@@ -24,11 +24,11 @@ std::string join(const std::string& path, std::string_view key) {
 }
 
 Error bad(const std::string& field, const std::string& message) {
-  return make_error(ErrorCode::kBadField, field, message);
+  return Error{ErrorCode::kBadField, field, message};
 }
 
 Error missing(const std::string& field) {
-  return make_error(ErrorCode::kMissingField, field, "required field is missing");
+  return Error{ErrorCode::kMissingField, field, "required field is missing"};
 }
 
 Error require_object(const json& j, const std::string& path) {
@@ -126,9 +126,9 @@ Error read_version(const json& top) {
   if (v == nullptr) return missing("version");
   if (!v->is_number_integer()) return bad("version", "must be an integer (got " + v->dump() + ")");
   if (v->get<std::int64_t>() != kCalibrationFileVersion) {
-    return make_error(ErrorCode::kBadVersion, "version",
-                      "this build reads version " + std::to_string(kCalibrationFileVersion) +
-                          " (got " + v->dump() + ")");
+    return Error{ErrorCode::kBadVersion, "version",
+                 "this build reads version " + std::to_string(kCalibrationFileVersion) + " (got " +
+                     v->dump() + ")"};
   }
   return {};
 }
@@ -177,7 +177,7 @@ Error read_intrinsics(const json& top, Intrinsics& k) {
       if (!e.ok()) return e;
     }
   }
-  return validate(k);
+  return validate(k).error();  // kOk when valid
 }
 
 Error read_pose(const json& top, RigidTransform& t) {
@@ -235,7 +235,7 @@ Result<json> parse_top(std::string_view text) {
   try {
     top = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
-    return make_error(ErrorCode::kParse, "", std::string("not valid JSON: ") + e.what());
+    return Error{ErrorCode::kParse, "", std::string("not valid JSON: ") + e.what()};
   }
   if (Error e = require_object(top, ""); !e.ok()) return e;
   if (Error e = read_version(top); !e.ok()) return e;
@@ -244,9 +244,9 @@ Result<json> parse_top(std::string_view text) {
 
 Result<std::string> read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) return make_error(ErrorCode::kIo, path, "cannot open for reading");
+  if (!f) return Error{ErrorCode::kIo, path, "cannot open for reading"};
   std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  if (f.bad()) return make_error(ErrorCode::kIo, path, "read failed");
+  if (f.bad()) return Error{ErrorCode::kIo, path, "read failed"};
   return text;
 }
 
@@ -276,7 +276,7 @@ Result<Calibration> parse_calibration(std::string_view text) {
                   read_table(j, c.table), read_fit(j, c.fit)}) {
     if (!e.ok()) return e;
   }
-  if (Error e = validate(c); !e.ok()) return e;
+  if (auto valid = validate(c); !valid) return valid.error();
   // A file written by hand with 6-7 digits passes the 1e-6 check; make it an exact rotation and
   // an exact unit normal. Values saved from memory are left bit for bit as they were.
   if (orthonormality_error(c.T_base_camera.rotation) > 1e-12) {
@@ -350,14 +350,14 @@ std::string to_json_text(const Calibration& c) {
   return top.dump(2) + "\n";
 }
 
-Error save_calibration(const Calibration& c, const std::string& path) {
-  if (Error e = validate(c); !e.ok()) return e;
+Result<void> save_calibration(const Calibration& c, const std::string& path) {
+  if (auto valid = validate(c); !valid) return valid.error();
   const std::string text = to_json_text(c);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return make_error(ErrorCode::kIo, path, "cannot open for writing");
+  if (!f) return Error{ErrorCode::kIo, path, "cannot open for writing"};
   f << text;
   f.close();
-  if (!f) return make_error(ErrorCode::kIo, path, "write failed");
+  if (!f) return Error{ErrorCode::kIo, path, "write failed"};
   return {};
 }
 

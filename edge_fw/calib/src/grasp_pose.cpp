@@ -14,16 +14,16 @@ namespace {
 using detail::num;
 
 Error invalid(const std::string& field, const std::string& message) {
-  return make_error(ErrorCode::kInvalidArgument, field, message);
+  return Error{ErrorCode::kInvalidArgument, field, message};
 }
 
 // The point of the jaw plane a pixel sees; errors keep their code and name the pixel's role.
 Result<Eigen::Vector3d> jaw_plane_point(const Calibration& c, const Eigen::Vector2d& pixel,
                                         double lift_mm, const char* role) {
   Result<Ray> ray = pixel_ray(c, pixel);
-  if (!ray) return make_error(ray.error().code, role, ray.error().message);
+  if (!ray) return Error{ray.error().code, role, ray.error().message};
   Result<Eigen::Vector3d> p = intersect(*ray, c.table, lift_mm);
-  if (!p) return make_error(p.error().code, role, p.error().message);
+  if (!p) return Error{p.error().code, role, p.error().message};
   return p;
 }
 
@@ -60,15 +60,14 @@ Result<GraspPose> to_grasp_pose(const GraspPx& g, const Calibration& calibration
     return invalid("options.depth_mm",
                    "must be finite and > 0 (got " + num(*options.depth_mm) + ")");
   }
-  if (Error e = validate(calibration); !e.ok()) return e;
+  if (auto valid = validate(calibration); !valid) return valid.error();
 
   // Intrinsics at the frame's resolution.
   Calibration c = calibration;
   if (options.image_width != 0 || options.image_height != 0) {
     Result<Calibration> scaled =
         at_resolution(calibration, options.image_width, options.image_height);
-    if (!scaled)
-      return make_error(scaled.error().code, "options.image_size", scaled.error().message);
+    if (!scaled) return Error{scaled.error().code, "options.image_size", scaled.error().message};
     c = *std::move(scaled);
   }
   const Eigen::Vector3d& n = c.table.normal;
@@ -76,7 +75,7 @@ Result<GraspPose> to_grasp_pose(const GraspPx& g, const Calibration& calibration
   const Eigen::Vector2d centre_px(g.cx, g.cy);
   Result<Ray> centre_ray = pixel_ray(c, centre_px);
   if (!centre_ray)
-    return make_error(centre_ray.error().code, "grasp.centre", centre_ray.error().message);
+    return Error{centre_ray.error().code, "grasp.centre", centre_ray.error().message};
 
   // The plane the jaws close in, as a lift of the table plane along its normal.
   double lift_mm = options.grasp_height_mm;
@@ -86,7 +85,7 @@ Result<GraspPose> to_grasp_pose(const GraspPx& g, const Calibration& calibration
   }
   // Reject a centre that misses the plane before the jaws, so the error names the centre.
   if (Result<Eigen::Vector3d> p = intersect(*centre_ray, c.table, lift_mm); !p) {
-    return make_error(p.error().code, "grasp.centre", p.error().message);
+    return Error{p.error().code, "grasp.centre", p.error().message};
   }
 
   const Eigen::Vector2d along(std::cos(g.angle), std::sin(g.angle));  // image axes, y down
@@ -118,8 +117,8 @@ Result<GraspPose> to_grasp_pose(const GraspPx& g, const Calibration& calibration
   // Yaw: from the base x axis projected onto the table, about the table normal.
   Eigen::Vector3d e1 = Eigen::Vector3d::UnitX() - n.x() * n;
   if (e1.norm() < 1e-6) {
-    return make_error(ErrorCode::kInvalidArgument, "table.normal",
-                      "parallel to the base x axis: yaw is undefined");
+    return Error{ErrorCode::kInvalidArgument, "table.normal",
+                 "parallel to the base x axis: yaw is undefined"};
   }
   e1.normalize();
   const Eigen::Vector3d e2 = n.cross(e1);
@@ -152,8 +151,8 @@ Result<GraspPose> to_grasp_pose(const GraspPx& g, const Calibration& calibration
   const Eigen::Vector3d z = pose.approach;
   Eigen::Vector3d x = pose.closing_axis - pose.closing_axis.dot(z) * z;
   if (x.norm() < 1e-9) {
-    return make_error(ErrorCode::kRayParallel, "grasp.centre",
-                      "the approach ray runs along the closing axis");
+    return Error{ErrorCode::kRayParallel, "grasp.centre",
+                 "the approach ray runs along the closing axis"};
   }
   x.normalize();
   pose.orientation.col(0) = x;

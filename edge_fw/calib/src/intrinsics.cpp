@@ -13,7 +13,7 @@ namespace {
 using detail::num;
 
 Error bad(const std::string& field, const std::string& message) {
-  return make_error(ErrorCode::kBadField, "intrinsics." + field, message);
+  return Error{ErrorCode::kBadField, "intrinsics." + field, message};
 }
 
 // Jacobian of distort() at normalised point p (d x_d / d x etc.).
@@ -33,7 +33,7 @@ Eigen::Matrix2d distortion_jacobian(const Distortion& d, const Eigen::Vector2d& 
 
 }  // namespace
 
-Error validate(const Intrinsics& k) {
+Result<void> validate(const Intrinsics& k) {
   if (k.image_width <= 0) return bad("image_width", "must be > 0 (got " + num(k.image_width) + ")");
   if (k.image_height <= 0) {
     return bad("image_height", "must be > 0 (got " + num(k.image_height) + ")");
@@ -62,10 +62,10 @@ Error validate(const Intrinsics& k) {
 }
 
 Result<Intrinsics> scaled_to(const Intrinsics& k, int width, int height) {
-  if (Error e = validate(k); !e.ok()) return e;
+  if (auto valid = validate(k); !valid) return valid.error();
   if (width <= 0 || height <= 0) {
-    return make_error(ErrorCode::kInvalidArgument, "image size",
-                      "must be > 0 (got " + num(width) + " x " + num(height) + ")");
+    return Error{ErrorCode::kInvalidArgument, "image size",
+                 "must be > 0 (got " + num(width) + " x " + num(height) + ")"};
   }
   if (width == k.image_width && height == k.image_height) return k;
   // Pixel-corner origin: a resize by s maps every image coordinate u to s * u, the principal
@@ -100,8 +100,8 @@ Eigen::Vector2d project(const Intrinsics& k, const Eigen::Vector3d& p) {
 
 Result<Eigen::Vector2d> undistort(const Intrinsics& k, const Eigen::Vector2d& pixel) {
   if (!pixel.allFinite()) {
-    return make_error(ErrorCode::kInvalidArgument, "pixel",
-                      "must be finite (got " + num(pixel.x()) + ", " + num(pixel.y()) + ")");
+    return Error{ErrorCode::kInvalidArgument, "pixel",
+                 "must be finite (got " + num(pixel.x()) + ", " + num(pixel.y()) + ")"};
   }
   const Eigen::Vector2d target((pixel.x() - k.cx) / k.fx, (pixel.y() - k.cy) / k.fy);
   if (k.distortion.is_zero()) return target;
@@ -122,9 +122,9 @@ Result<Eigen::Vector2d> undistort(const Intrinsics& k, const Eigen::Vector2d& pi
       distortion_jacobian(k.distortion, p).determinant() > 0.0) {
     return p;
   }
-  return make_error(ErrorCode::kOutsideModel, "pixel",
-                    "undistortion did not converge at (" + num(pixel.x()) + ", " + num(pixel.y()) +
-                        "): outside the range the lens model is valid for");
+  return Error{ErrorCode::kOutsideModel, "pixel",
+               "undistortion did not converge at (" + num(pixel.x()) + ", " + num(pixel.y()) +
+                   "): outside the range the lens model is valid for"};
 }
 
 }  // namespace edgegrasp::edge_fw::calib

@@ -57,9 +57,9 @@ Result<std::vector<PointCorrespondence>> parse_point_csv(std::string_view text) 
     seen_content = true;
     if (!parse_row(line, v)) {
       if (first) continue;  // the header line
-      return make_error(
+      return Error{
           ErrorCode::kParse, "line " + std::to_string(line_no),
-          "expected four finite numbers u,v,x_mm,y_mm (got \"" + std::string(line) + "\")");
+          "expected four finite numbers u,v,x_mm,y_mm (got \"" + std::string(line) + "\")"};
     }
     points.push_back({Eigen::Vector2d(v[0], v[1]), Eigen::Vector2d(v[2], v[3])});
   }
@@ -68,12 +68,12 @@ Result<std::vector<PointCorrespondence>> parse_point_csv(std::string_view text) 
 
 Result<std::vector<PointCorrespondence>> load_point_csv(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) return make_error(ErrorCode::kIo, path, "cannot open for reading");
+  if (!f) return Error{ErrorCode::kIo, path, "cannot open for reading"};
   const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   Result<std::vector<PointCorrespondence>> points = parse_point_csv(text);
   if (!points) {
     Error e = points.error();
-    e.field = path + " " + e.field;
+    e.where = path + " " + e.where;
     return e;
   }
   return points;

@@ -16,7 +16,7 @@ namespace {
 using detail::num;
 
 Error degenerate(const std::string& message) {
-  return make_error(ErrorCode::kDegenerate, "points", message);
+  return Error{ErrorCode::kDegenerate, "points", message};
 }
 
 std::string index(std::size_t i) {
@@ -122,14 +122,14 @@ bool jacobian(const Intrinsics& k, std::span<const PointCorrespondence> pts,
 }
 
 Error check_input(const Intrinsics& k, std::span<const PointCorrespondence> pts) {
-  if (Error e = validate(k); !e.ok()) return e;
+  if (auto valid = validate(k); !valid) return valid.error();
   if (pts.size() < 4) {
-    return make_error(ErrorCode::kTooFewPoints, "points",
-                      "need at least 4 points (got " + std::to_string(pts.size()) + ")");
+    return Error{ErrorCode::kTooFewPoints, "points",
+                 "need at least 4 points (got " + std::to_string(pts.size()) + ")"};
   }
   for (std::size_t i = 0; i < pts.size(); ++i) {
     if (!pts[i].pixel.allFinite() || !pts[i].table_mm.allFinite()) {
-      return make_error(ErrorCode::kInvalidArgument, "points[" + index(i) + "]", "must be finite");
+      return Error{ErrorCode::kInvalidArgument, "points[" + index(i) + "]", "must be finite"};
     }
   }
   // O(N^2): calibration targets have tens of points.
@@ -185,7 +185,7 @@ Result<FitResult> fit_table_extrinsic(const Intrinsics& k, std::span<const Point
   for (std::size_t i = 0; i < n; ++i) {
     table[i] = pts[i].table_mm;
     Result<Eigen::Vector2d> m = undistort(k, pts[i].pixel);
-    if (!m) return make_error(m.error().code, "points[" + index(i) + "]", m.error().message);
+    if (!m) return Error{m.error().code, "points[" + index(i) + "]", m.error().message};
     image[i] = *m;
   }
   // 1e-3: the minor axis of the spread under 0.1 % of the major one; noise then decides the pose
@@ -292,17 +292,17 @@ Result<FitResult> fit_table_extrinsic(const Intrinsics& k, std::span<const Point
     }
   }
   if (!converged) {
-    return make_error(ErrorCode::kNotConverged, "points",
-                      "the refinement did not converge in " +
-                          std::to_string(options.max_iterations) + " iterations");
+    return Error{ErrorCode::kNotConverged, "points",
+                 "the refinement did not converge in " + std::to_string(options.max_iterations) +
+                     " iterations"};
   }
 
   out.T_table_camera = RigidTransform{r, t}.inverse();
   if (!(out.T_table_camera.translation.z() > 0.0)) {
-    return make_error(ErrorCode::kInvalidArgument, "points",
-                      "the camera comes out " + num(-out.T_table_camera.translation.z()) +
-                          " mm below the table: the table x, y axes are left-handed seen from "
-                          "above (swap x and y, or negate one)");
+    return Error{ErrorCode::kInvalidArgument, "points",
+                 "the camera comes out " + num(-out.T_table_camera.translation.z()) +
+                     " mm below the table: the table x, y axes are left-handed seen from "
+                     "above (swap x and y, or negate one)"};
   }
   residuals(k, pts, r, t, res);
   out.residuals_px.resize(n);

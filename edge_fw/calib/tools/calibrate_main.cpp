@@ -24,13 +24,15 @@
 namespace {
 
 using namespace edgegrasp::edge_fw::calib;
+using edgegrasp::edge_fw::Error;
+using edgegrasp::edge_fw::Result;
 
 constexpr int kUsage = 1;
 constexpr int kBadInput = 2;
 
 int fail(const Error& e) {
   std::fprintf(stderr, "edgegrasp-calibrate: %s (%s)\n", e.describe().c_str(),
-               std::string(to_string(e.code)).c_str());
+               std::string(edgegrasp::edge_fw::to_string(e.code)).c_str());
   return kBadInput;
 }
 
@@ -69,7 +71,7 @@ int run_fit(const std::string& intrinsics_path, const std::string& points_path,
   Calibration c = calibration_from_fit(*k, *fit, table_height_mm);
   c.description = description;
   print_pose(c);
-  if (Error e = save_calibration(c, out_path); !e.ok()) return fail(e);
+  if (auto saved = save_calibration(c, out_path); !saved) return fail(saved.error());
   std::printf("wrote %s\n", out_path.c_str());
   return 0;
 }

@@ -30,7 +30,7 @@ TEST(ArmMessage, JsonLine_RoundTripsThePose) {
 }
 
 TEST(ArmMessage, Parse_RefusesOtherMessages) {
-  EXPECT_EQ(parse_arm_message("{\"type\":\"x\",\"version\":1}").error().field, "type");
+  EXPECT_EQ(parse_arm_message("{\"type\":\"x\",\"version\":1}").error().where, "type");
   EXPECT_EQ(parse_arm_message("{\"type\":\"edgegrasp.grasp_pose\",\"version\":2}").error().code,
             ErrorCode::kBadVersion);
   EXPECT_EQ(parse_arm_message("{\"type\":\"edgegrasp.grasp_pose\",\"version\":1}").error().code,

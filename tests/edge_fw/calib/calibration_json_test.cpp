@@ -72,8 +72,8 @@ TEST(CalibrationJson, SaveThenLoad_RoundTripsExactly) {
 TEST(CalibrationJson, Save_RefusesAnInvalidCalibration) {
   Calibration c = testing::sim_topdown();
   c.intrinsics.fx = 0;
-  const Error e = save_calibration(c, ::testing::TempDir() + "never_written.json");
-  EXPECT_EQ(e.field, "intrinsics.fx");
+  const Error e = save_calibration(c, ::testing::TempDir() + "never_written.json").error();
+  EXPECT_EQ(e.where, "intrinsics.fx");
   EXPECT_FALSE(load_calibration(::testing::TempDir() + "never_written.json"));
 }
 
@@ -141,7 +141,7 @@ TEST(CalibrationJson, LoadErrors_NameTheField) {
     const Result<Calibration> r = parse_calibration(c.text);
     ASSERT_FALSE(r) << c.field;
     EXPECT_EQ(r.error().code, c.code) << c.field << ": " << r.error().describe();
-    EXPECT_EQ(r.error().field, c.field) << r.error().describe();
+    EXPECT_EQ(r.error().where, c.field) << r.error().describe();
     EXPECT_NE(r.error().describe().find(c.field), std::string::npos);
   }
   const Result<Calibration> not_json = parse_calibration("{\"version\": 1,");
@@ -198,7 +198,7 @@ TEST(CalibrationJson, IntrinsicsFile_NeedsOnlyVersionAndIntrinsics) {
   EXPECT_TRUE(load_intrinsics(kData + "sim_topdown.json"));
   const Result<Intrinsics> bad = parse_intrinsics(R"({"version": 1, "intrinsics": {"fx": 1}})");
   ASSERT_FALSE(bad);
-  EXPECT_EQ(bad.error().field, "intrinsics.image_width");
+  EXPECT_EQ(bad.error().where, "intrinsics.image_width");
 }
 
 }  // namespace

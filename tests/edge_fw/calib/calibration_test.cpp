@@ -64,20 +64,20 @@ TEST(Calibration, Validate_RefusesBadPosesAndPlanes) {
   EXPECT_TRUE(validate(tilted()).ok());
   Calibration c = tilted();
   c.T_base_camera.rotation(0, 0) += 1e-3;
-  EXPECT_EQ(validate(c).field, "T_base_camera.rotation");
+  EXPECT_EQ(validate(c).error().where, "T_base_camera.rotation");
   c = tilted();
   c.T_base_camera.rotation.col(0) *= -1.0;  // a reflection
-  EXPECT_EQ(validate(c).field, "T_base_camera.rotation");
+  EXPECT_EQ(validate(c).error().where, "T_base_camera.rotation");
   c = tilted();
   c.table.normal = Eigen::Vector3d(0, 0, 2);
-  EXPECT_EQ(validate(c).field, "table.normal");
+  EXPECT_EQ(validate(c).error().where, "table.normal");
   c = tilted();
   c.table = TablePlane::at_height(700.0);  // above the camera
-  EXPECT_EQ(validate(c).field, "table");
+  EXPECT_EQ(validate(c).error().where, "table");
   c = tilted();
   c.table.normal = -c.table.normal;  // pointing down, away from the camera
   c.table.offset_mm = -c.table.offset_mm;
-  EXPECT_EQ(validate(c).field, "table");
+  EXPECT_EQ(validate(c).error().where, "table");
 }
 
 TEST(Calibration, AtResolution_ScalesOnlyTheIntrinsics) {

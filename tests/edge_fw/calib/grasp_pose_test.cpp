@@ -198,7 +198,7 @@ TEST(GraspPose, Refuses_RayParallelToThePlaneAndPlaneBehindTheCamera) {
   const Result<GraspPose> parallel = to_grasp_pose({160, 120, 20, 10, 0}, c);
   ASSERT_FALSE(parallel);
   EXPECT_EQ(parallel.error().code, ErrorCode::kRayParallel);
-  EXPECT_EQ(parallel.error().field, "grasp.centre");
+  EXPECT_EQ(parallel.error().where, "grasp.centre");
   const Result<GraspPose> away = to_grasp_pose({160, 60, 20, 10, 0}, c);
   ASSERT_FALSE(away);
   EXPECT_EQ(away.error().code, ErrorCode::kBehindCamera);
@@ -207,7 +207,7 @@ TEST(GraspPose, Refuses_RayParallelToThePlaneAndPlaneBehindTheCamera) {
   // A rectangle whose centre hits the table but one of whose jaws is above the horizon.
   const Result<GraspPose> jaw = to_grasp_pose({160, 125, 40, 10, kPi / 2 - 0.01}, c);
   ASSERT_FALSE(jaw);
-  EXPECT_EQ(jaw.error().field, "grasp.jaw[0]");
+  EXPECT_EQ(jaw.error().where, "grasp.jaw[0]");
   // A grasp height above the camera puts the plane behind it even for a top-down camera.
   GraspOptions high;
   high.grasp_height_mm = 700.0;
@@ -232,22 +232,22 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
     const Result<GraspPose> p = to_grasp_pose(t.g, c);
     ASSERT_FALSE(p) << t.field;
     EXPECT_EQ(p.error().code, ErrorCode::kInvalidArgument) << t.field;
-    EXPECT_EQ(p.error().field, t.field);
+    EXPECT_EQ(p.error().where, t.field);
   }
   GraspOptions o;
   o.grasp_height_mm = kNan;
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().field, "options.grasp_height_mm");
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().where, "options.grasp_height_mm");
   o.grasp_height_mm = -5.0;
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().field, "options.grasp_height_mm");
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().where, "options.grasp_height_mm");
   o = {};
   o.depth_mm = 0.0;
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().field, "options.depth_mm");
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().where, "options.depth_mm");
   o = {};
   o.image_width = 320;  // height left 0
   EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().code, ErrorCode::kInvalidArgument);
   Calibration bad = c;
   bad.intrinsics.fx = kNan;
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, bad).error().field, "intrinsics.fx");
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, bad).error().where, "intrinsics.fx");
 }
 
 // A zero-width grasp is still a grasp: opening 0, the yaw from the angle.

@@ -116,9 +116,9 @@ TEST(Intrinsics, Validate_NamesTheFieldOutOfRange) {
   for (const auto& c : cases) {
     Intrinsics k = testing::sim_intrinsics();
     c.edit(k);
-    const Error e = validate(k);
+    const Error e = validate(k).error();
     EXPECT_EQ(e.code, ErrorCode::kBadField) << c.field;
-    EXPECT_EQ(e.field, c.field);
+    EXPECT_EQ(e.where, c.field);
   }
 }
 

@@ -34,7 +34,7 @@ TEST(PointFile, Parse_NamesTheBadLine) {
     const auto pts = parse_point_csv(std::string("u,v,x_mm,y_mm\n1,2,3,4\n# ok\n") + bad);
     ASSERT_FALSE(pts) << bad;
     EXPECT_EQ(pts.error().code, ErrorCode::kParse);
-    EXPECT_EQ(pts.error().field, "line 4") << bad;
+    EXPECT_EQ(pts.error().where, "line 4") << bad;
   }
 }
 

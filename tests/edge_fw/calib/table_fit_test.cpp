@@ -175,12 +175,12 @@ TEST(TableFit, Refuses_DegenerateInput) {
   // Non-finite values.
   auto nan = good;
   nan[1].pixel.x() = std::nan("");
-  EXPECT_EQ(fit_table_extrinsic(k, nan).error().field, "points[1]");
+  EXPECT_EQ(fit_table_extrinsic(k, nan).error().where, "points[1]");
 
   // Invalid intrinsics.
   Intrinsics bad = k;
   bad.fx = -1;
-  EXPECT_EQ(fit_table_extrinsic(bad, good).error().field, "intrinsics.fx");
+  EXPECT_EQ(fit_table_extrinsic(bad, good).error().where, "intrinsics.fx");
 }
 
 // Table axes given left-handed seen from above (x, y swapped) put the camera under the table.

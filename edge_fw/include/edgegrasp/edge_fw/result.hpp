@@ -1,8 +1,8 @@
 #pragma once
 // The edge firmware's one error convention: a call that can refuse returns Result<T>, a value or
 // an Error (a code, where it happened and a message with the offending value). Nothing crosses
-// an API as an exception, an out-parameter or an empty value. (edge_calib has the same shape,
-// with its own codes: calib/error.hpp.)
+// an API as an exception, an out-parameter or an empty value. The model runtime, io/, the app
+// and edge_calib (calib/) all use it; each has its section of codes below.
 #include <cassert>
 #include <cstdint>
 #include <optional>
@@ -36,6 +36,18 @@ enum class ErrorCode : std::uint8_t {
   // Coding a frame for the wire (app/frame_encoder.hpp):
   kCodingFailed,  ///< the rANS coder or the JPEG compressor refused the frame (message says why)
   kUnavailable,   ///< the scheme is not in this build (no libturbojpeg, no OpenCV DNN)
+  // The calibration (calib/; where names the field or input, kInvalidArgument and kBadVersion
+  // above serve it too: NaN/inf, negative width, image size <= 0, camera below the table, ...):
+  kRayParallel,   ///< a viewing ray is (nearly) parallel to the plane: no intersection
+  kBehindCamera,  ///< the plane lies behind the camera along a ray (the ray points away)
+  kOutsideModel,  ///< undistortion did not converge: the pixel is outside the lens model
+  kIo,            ///< a file cannot be opened, read or written
+  kParse,         ///< not JSON, or a CSV line that is not four numbers
+  kMissingField,  ///< a required field is absent (where names it)
+  kBadField,      ///< a field has the wrong type, is out of range or unknown (where names it)
+  kTooFewPoints,  ///< fewer correspondences than the fit needs (4)
+  kDegenerate,    ///< duplicate or collinear points, rank-deficient homography
+  kNotConverged,  ///< the refinement did not reach a minimum
 };
 
 /// Short stable name ("field out of range"), for logs.
@@ -79,6 +91,26 @@ constexpr std::string_view to_string(ErrorCode code) noexcept {
       return "coding failed";
     case ErrorCode::kUnavailable:
       return "not in this build";
+    case ErrorCode::kRayParallel:
+      return "ray parallel to the plane";
+    case ErrorCode::kBehindCamera:
+      return "plane behind the camera";
+    case ErrorCode::kOutsideModel:
+      return "outside the lens model";
+    case ErrorCode::kIo:
+      return "i/o error";
+    case ErrorCode::kParse:
+      return "parse error";
+    case ErrorCode::kMissingField:
+      return "missing field";
+    case ErrorCode::kBadField:
+      return "bad field";
+    case ErrorCode::kTooFewPoints:
+      return "too few points";
+    case ErrorCode::kDegenerate:
+      return "degenerate input";
+    case ErrorCode::kNotConverged:
+      return "not converged";
   }
   return "unknown error";
 }
@@ -87,6 +119,8 @@ struct Error {
   ErrorCode code = ErrorCode::kOk;
   std::string where;    ///< "header", "op 3 (CONV)", "entropy table 7", a path, "threads", ...
   std::string message;  ///< what is wrong, with the offending value
+  /// kOk: no error (a helper inside a library may return a bare Error as its status).
+  bool ok() const noexcept { return code == ErrorCode::kOk; }
   /// "op 3 (CONV): k_h 17 outside [1, 16]", or the message alone when where is empty.
   std::string describe() const { return where.empty() ? message : where + ": " + message; }
 };

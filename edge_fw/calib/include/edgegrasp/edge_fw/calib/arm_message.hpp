@@ -7,8 +7,8 @@
 #include <string>
 #include <string_view>
 
-#include "edgegrasp/edge_fw/calib/error.hpp"
 #include "edgegrasp/edge_fw/calib/grasp_pose.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 

@@ -9,10 +9,10 @@
 
 #include <Eigen/Core>
 
-#include "edgegrasp/edge_fw/calib/error.hpp"
 #include "edgegrasp/edge_fw/calib/intrinsics.hpp"
 #include "edgegrasp/edge_fw/calib/rigid_transform.hpp"
 #include "edgegrasp/edge_fw/calib/table_plane.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 
@@ -34,7 +34,7 @@ struct Calibration {
 /// kOk, or the first problem: the intrinsics (validate), a rotation that is not orthonormal
 /// within 1e-6 or has det < 0, a non-finite translation, a table normal that is not unit within
 /// 1e-6, or a camera that is not strictly above the table (on the normal's side).
-Error validate(const Calibration& calibration);
+Result<void> validate(const Calibration& calibration);
 
 /// The same calibration with intrinsics scaled to frames of width x height (see scaled_to).
 Result<Calibration> at_resolution(const Calibration& calibration, int width, int height);

@@ -6,8 +6,8 @@
 #include <string_view>
 
 #include "edgegrasp/edge_fw/calib/calibration.hpp"
-#include "edgegrasp/edge_fw/calib/error.hpp"
 #include "edgegrasp/edge_fw/calib/intrinsics.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 
@@ -28,6 +28,6 @@ Result<Intrinsics> load_intrinsics(const std::string& path);
 /// "corner"). parse_calibration(to_json_text(c)) gives c back exactly.
 std::string to_json_text(const Calibration& calibration);
 /// Writes to_json_text to path (validated first: an invalid calibration is never written).
-Error save_calibration(const Calibration& calibration, const std::string& path);
+Result<void> save_calibration(const Calibration& calibration, const std::string& path);
 
 }  // namespace edgegrasp::edge_fw::calib

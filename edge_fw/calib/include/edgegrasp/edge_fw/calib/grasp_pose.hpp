@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 
 #include "edgegrasp/edge_fw/calib/calibration.hpp"
-#include "edgegrasp/edge_fw/calib/error.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 

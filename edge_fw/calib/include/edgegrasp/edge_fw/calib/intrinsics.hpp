@@ -10,7 +10,7 @@
 // smaller (the JSON loader converts when "pixel_origin" is "centre").
 #include <Eigen/Core>
 
-#include "edgegrasp/edge_fw/calib/error.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 
@@ -35,7 +35,7 @@ struct Intrinsics {
 
 /// kOk, or the first field that is out of range: sizes > 0, fx, fy > 0, 0 < cx < width,
 /// 0 < cy < height, everything finite.
-Error validate(const Intrinsics& intrinsics);
+Result<void> validate(const Intrinsics& intrinsics);
 
 /// The intrinsics for frames resized (not cropped) to width x height: fx, cx scale by
 /// width / image_width and fy, cy by height / image_height; distortion is unchanged (it acts on

@@ -7,8 +7,8 @@
 #include <string_view>
 #include <vector>
 
-#include "edgegrasp/edge_fw/calib/error.hpp"
 #include "edgegrasp/edge_fw/calib/table_fit.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 

@@ -11,9 +11,9 @@
 #include <Eigen/Core>
 
 #include "edgegrasp/edge_fw/calib/calibration.hpp"
-#include "edgegrasp/edge_fw/calib/error.hpp"
 #include "edgegrasp/edge_fw/calib/intrinsics.hpp"
 #include "edgegrasp/edge_fw/calib/rigid_transform.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 

@@ -2,7 +2,7 @@
 // The table plane in the robot base frame and the viewing ray that meets it.
 #include <Eigen/Core>
 
-#include "edgegrasp/edge_fw/calib/error.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 
 namespace edgegrasp::edge_fw::calib {
 
