@@ -6,4 +6,4 @@ target_include_directories(edgegrasp_edge_fw_io PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(edgegrasp_edge_fw_io
   PUBLIC edgegrasp::edge_fw_result
-  PRIVATE edgegrasp::warnings)
+  PRIVATE edgegrasp::hal_ppm edgegrasp::warnings)

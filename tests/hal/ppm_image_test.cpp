@@ -47,6 +47,31 @@ TEST(PpmImage, Header_RejectsBadInputWithReason) {
   }
 }
 
+// The one header parser (also edge_fw/io's): each refusal has its own status and text.
+TEST(PpmImage, ReadHeader_NamesEachRefusal) {
+  const struct {
+    const char* text;
+    PpmStatus status;
+  } cases[] = {
+      {"P3\n1 1\n255\n...", PpmStatus::kBadMagic},   {"P6 1", PpmStatus::kMalformed},
+      {"P6\n0 1\n255\n", PpmStatus::kSizeRange},     {"P6\n99999 1\n255\n", PpmStatus::kSizeRange},
+      {"P6\n1 1\n65535\n", PpmStatus::kMaxvalRange}, {"P6\n1 1\n255", PpmStatus::kNoSeparator},
+      {"P6\n1 1\n255\n", PpmStatus::kTruncated},     {"P5\n2 1\n255\n\x01\x02", PpmStatus::kOk},
+  };
+  for (const auto& c : cases) {
+    PpmHeader h;
+    EXPECT_EQ(read_ppm_header(bytes(c.text), h), c.status) << c.text;
+    std::string err;
+    EXPECT_EQ(parse_ppm_header(bytes(c.text), h, err), c.status == PpmStatus::kOk) << c.text;
+    if (c.status != PpmStatus::kOk) {
+      EXPECT_EQ(err, to_string(c.status)) << c.text;
+    }
+  }
+  PpmHeader h;
+  ASSERT_EQ(read_ppm_header(bytes("P6\n99999 1\n255\n"), h), PpmStatus::kSizeRange);
+  EXPECT_EQ(h.width, 99999U);  // the fields read before the refusal, for the caller's message
+}
+
 TEST(PpmImage, Encode_ThenDecodeRoundTrips) {
   const std::vector<uint8_t> rgb{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
   const auto file = encode_ppm(2, 2, rgb);

@@ -1,70 +1,65 @@
 #include "edgegrasp/edge_fw/io/ppm_file.hpp"
 
-#include <cctype>
 #include <string>
+
+#include "edgegrasp/hal/sim/ppm_image.hpp"
 
 namespace edgegrasp::edge_fw::io {
 namespace {
-
-// Reads one decimal header field, skipping whitespace and '#' comments.
-bool field(std::span<const std::uint8_t> b, std::size_t& pos, std::uint32_t& value) {
-  for (;;) {
-    while (pos < b.size() && std::isspace(b[pos]) != 0) ++pos;
-    if (pos < b.size() && b[pos] == '#') {
-      while (pos < b.size() && b[pos] != '\n') ++pos;
-      continue;
-    }
-    break;
-  }
-  std::uint32_t v = 0;
-  std::size_t digits = 0;
-  while (pos < b.size() && std::isdigit(b[pos]) != 0 && digits < 6) {
-    v = v * 10 + static_cast<std::uint32_t>(b[pos] - '0');
-    ++pos;
-    ++digits;
-  }
-  value = v;
-  return digits > 0 && (pos >= b.size() || std::isdigit(b[pos]) == 0);
-}
 
 Error header_error(ErrorCode code, std::string message) {
   return Error{code, "PPM header", std::move(message)};
 }
 
+std::string size_text(const hal::sim::PpmHeader& h) {
+  return std::to_string(h.width) + "x" + std::to_string(h.height);
+}
+
 }  // namespace
 
+// The header is read by hal's one PPM parser (hal/sim/ppm_image.hpp); this adds the encoder's
+// narrower rules (P6 only, maxval 255) and its codes.
 Result<RgbImage> parse_ppm(std::span<const std::uint8_t> bytes) {
-  if (bytes.size() < 2 || bytes[0] != 'P' || bytes[1] != '6') {
-    return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+  hal::sim::PpmHeader h;
+  using hal::sim::PpmStatus;
+  switch (hal::sim::read_ppm_header(bytes, h)) {
+    case PpmStatus::kOk:
+      break;
+    case PpmStatus::kBadMagic:
+      return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+    case PpmStatus::kMalformed:
+    case PpmStatus::kNoSeparator:
+      if (h.channels != 3) return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+      return header_error(ErrorCode::kMalformed, "malformed PPM header");
+    case PpmStatus::kSizeRange:
+      if (h.channels != 3) return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+      return header_error(
+          ErrorCode::kFieldOutOfRange,
+          "PPM size " + size_text(h) + " outside 1.." + std::to_string(hal::sim::kPpmMaxDimension));
+    case PpmStatus::kMaxvalRange:
+      if (h.channels != 3) return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+      return header_error(ErrorCode::kFieldOutOfRange,
+                          "PPM maxval must be 255, not " + std::to_string(h.maxval));
+    case PpmStatus::kTruncated:
+      break;  // below, once P6 and maxval are checked (the raster's size is this reader's)
   }
-  std::size_t pos = 2;
-  std::uint32_t w = 0, h = 0, maxval = 0;
-  if (!field(bytes, pos, w) || !field(bytes, pos, h) || !field(bytes, pos, maxval)) {
-    return header_error(ErrorCode::kMalformed, "malformed PPM header");
-  }
-  if (w < 1 || h < 1 || w > 8192 || h > 8192) {
-    return header_error(ErrorCode::kFieldOutOfRange, "PPM size " + std::to_string(w) + "x" +
-                                                         std::to_string(h) + " outside 1..8192");
-  }
-  if (maxval != 255) {
+  if (h.channels != 3) return header_error(ErrorCode::kBadMagic, "not a binary PPM (P6)");
+  if (h.maxval != 255) {
     return header_error(ErrorCode::kFieldOutOfRange,
-                        "PPM maxval must be 255, not " + std::to_string(maxval));
+                        "PPM maxval must be 255, not " + std::to_string(h.maxval));
   }
-  if (pos >= bytes.size() || std::isspace(bytes[pos]) == 0) {
-    return header_error(ErrorCode::kMalformed, "malformed PPM header");
-  }
-  ++pos;  // the single whitespace byte before the raster
-  const std::size_t n = static_cast<std::size_t>(w) * h * 3;
-  if (bytes.size() - pos < n) {
-    return Error{ErrorCode::kTruncated, "PPM raster",
-                 "PPM raster truncated: " + std::to_string(bytes.size() - pos) + " of " +
-                     std::to_string(n) + " bytes"};
+  const std::size_t n = std::size_t{h.width} * h.height * 3;
+  const std::size_t have = bytes.size() - h.data_offset;
+  if (have < n) {
+    return Error{
+        ErrorCode::kTruncated, "PPM raster",
+        "PPM raster truncated: " + std::to_string(have) + " of " + std::to_string(n) + " bytes"};
   }
   RgbImage img;
-  img.height = static_cast<std::int32_t>(h);
-  img.width = static_cast<std::int32_t>(w);
-  img.pixels.assign(bytes.begin() + static_cast<std::ptrdiff_t>(pos),
-                    bytes.begin() + static_cast<std::ptrdiff_t>(pos + n));
+  img.height = static_cast<std::int32_t>(h.height);
+  img.width = static_cast<std::int32_t>(h.width);
+  img.pixels.assign(bytes.begin() + static_cast<std::ptrdiff_t>(h.data_offset),
+                    bytes.begin() + static_cast<std::ptrdiff_t>(h.data_offset + n));
   return img;
 }
 

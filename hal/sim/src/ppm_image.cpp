@@ -37,40 +37,56 @@ bool read_number(std::span<const uint8_t> file, std::size_t& pos, uint32_t& valu
 
 }  // namespace
 
-bool parse_ppm_header(std::span<const uint8_t> file, PpmHeader& header, std::string& error) {
-  if (file.size() < 2 || file[0] != 'P' || (file[1] != '6' && file[1] != '5')) {
-    error = "not a binary PPM/PGM (expected magic P6 or P5)";
-    return false;
+std::string_view to_string(PpmStatus status) noexcept {
+  switch (status) {
+    case PpmStatus::kOk:
+      return "ok";
+    case PpmStatus::kBadMagic:
+      return "not a binary PPM/PGM (expected magic P6 or P5)";
+    case PpmStatus::kMalformed:
+      return "truncated or malformed PPM header";
+    case PpmStatus::kSizeRange:
+      static_assert(kPpmMaxDimension == 8192, "the message below names the limit");
+      return "PPM size out of range (1..8192)";
+    case PpmStatus::kMaxvalRange:
+      return "PPM maxval must be 1..255 (16-bit samples are not supported)";
+    case PpmStatus::kNoSeparator:
+      return "PPM header not followed by whitespace";
+    case PpmStatus::kTruncated:
+      return "PPM pixel data truncated";
   }
+  return "unknown PPM status";
+}
+
+PpmStatus read_ppm_header(std::span<const uint8_t> file, PpmHeader& header) {
   header = PpmHeader{};
+  if (file.size() < 2 || file[0] != 'P' || (file[1] != '6' && file[1] != '5')) {
+    return PpmStatus::kBadMagic;
+  }
   header.channels = file[1] == '6' ? 3 : 1;
   std::size_t pos = 2;
   if (!read_number(file, pos, header.width) || !read_number(file, pos, header.height) ||
       !read_number(file, pos, header.maxval)) {
-    error = "truncated or malformed PPM header";
-    return false;
+    return PpmStatus::kMalformed;
   }
   if (header.width == 0 || header.height == 0 || header.width > kPpmMaxDimension ||
       header.height > kPpmMaxDimension) {
-    error = "PPM size out of range (1.." + std::to_string(kPpmMaxDimension) + ")";
-    return false;
+    return PpmStatus::kSizeRange;
   }
-  if (header.maxval == 0 || header.maxval > 255) {
-    error = "PPM maxval must be 1..255 (16-bit samples are not supported)";
-    return false;
-  }
+  if (header.maxval == 0 || header.maxval > 255) return PpmStatus::kMaxvalRange;
   // Exactly one whitespace byte separates the header from the samples.
-  if (pos >= file.size() || !is_space(file[pos])) {
-    error = "PPM header not followed by whitespace";
-    return false;
-  }
+  if (pos >= file.size() || !is_space(file[pos])) return PpmStatus::kNoSeparator;
   header.data_offset = pos + 1;
   const std::size_t need = std::size_t{header.width} * header.height * header.channels;
-  if (file.size() - header.data_offset < need) {
-    error = "PPM pixel data truncated";
-    return false;
-  }
-  return true;
+  if (file.size() - header.data_offset < need) return PpmStatus::kTruncated;
+  return PpmStatus::kOk;
+}
+
+bool parse_ppm_header(std::span<const uint8_t> file, PpmHeader& header, std::string& error) {
+  const PpmStatus status = read_ppm_header(file, header);
+  if (status == PpmStatus::kOk) return true;
+  error = to_string(status);
+  return false;
 }
 
 bool decode_ppm(std::span<const uint8_t> file, const PpmHeader& header, std::span<uint8_t> rgb,
