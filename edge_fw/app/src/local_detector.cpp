@@ -1,5 +1,8 @@
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
 
+#include <string_view>
+#include <utility>
+
 #if EDGEGRASP_EDGE_APP_HAVE_LOCAL
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
@@ -133,7 +136,7 @@ bool have_local() noexcept {
 std::unique_ptr<LocalDetector> make_local_detector(const std::string& /*model_dir*/,
                                                    std::int32_t /*height*/, std::int32_t /*width*/,
                                                    int /*threads*/, std::string& error) {
-  error = "local: this build has no OpenCV DNN (the LOCAL scheme needs it)";
+  error = local_support().error().describe();
   return nullptr;
 }
 
@@ -142,5 +145,38 @@ bool have_local() noexcept {
 }
 
 #endif
+
+Result<void> local_support() {
+  if (have_local()) return {};
+  return Error{ErrorCode::kUnavailable, "local",
+               "this build has no OpenCV DNN (the LOCAL scheme needs it)"};
+}
+
+Result<std::unique_ptr<LocalDetector>> local_option_for_auto(const std::string& model_dir,
+                                                             std::int32_t height,
+                                                             std::int32_t width, int threads,
+                                                             std::FILE* log) {
+  Error why;
+  if (auto support = local_support(); !support) {
+    why = support.error();
+  } else {
+    std::string error;
+    if (auto local = make_local_detector(model_dir, height, width, threads, error)) return local;
+    // make_local_detector's reasons start with "local: ".
+    constexpr std::string_view kPrefix = "local: ";
+    if (error.starts_with(kPrefix)) error.erase(0, kPrefix.size());
+    why = Error{ErrorCode::kUnreadable, "local", std::move(error)};
+  }
+  if (log != nullptr) {
+    std::string text;
+    for (const char c : why.describe()) {
+      if (c == '"' || c == '\\') text += '\\';
+      text += (static_cast<unsigned char>(c) < 0x20) ? ' ' : c;
+    }
+    std::fprintf(log, "{\"event\":\"local_unavailable\",\"why\":\"%s\"}\n", text.c_str());
+    std::fflush(log);
+  }
+  return why;
+}
 
 }  // namespace edgegrasp::edge_fw::app

@@ -262,18 +262,21 @@ int run(const Options& o) {
     encoders.push_back(app::make_raw_encoder(o.height, o.width));
   }
   std::unique_ptr<app::LocalDetector> local;
-  if ((all && app::have_local()) || o.scheme == "local") {
+  if (o.scheme == "local") {
     local = app::make_local_detector(o.detector_dir, o.height, o.width, static_cast<int>(o.threads),
                                      error);
-    if (!local && o.scheme == "local") throw std::runtime_error(error);
-    if (local) {
-      // The detector on the captured image: the original image's accuracy.
-      specs.push_back({local->name(), offload::Scheme::kLocal, original, 0.0,
-                       std::chrono::milliseconds(300), std::chrono::milliseconds(0)});
-      encoders.push_back(nullptr);
-    } else {
-      std::fprintf(log, "{\"event\":\"local_unavailable\",\"why\":\"%s\"}\n", error.c_str());
-    }
+    if (!local) throw std::runtime_error(error);
+  } else if (all) {
+    // AUTO offers LOCAL where it can run; where not, the log says why (local_unavailable).
+    auto offered = app::local_option_for_auto(o.detector_dir, o.height, o.width,
+                                              static_cast<int>(o.threads), log);
+    if (offered) local = std::move(offered).value();
+  }
+  if (local) {
+    // The detector on the captured image: the original image's accuracy.
+    specs.push_back({local->name(), offload::Scheme::kLocal, original, 0.0,
+                     std::chrono::milliseconds(300), std::chrono::milliseconds(0)});
+    encoders.push_back(nullptr);
   }
   if (encoders.empty()) throw std::runtime_error("unknown scheme '" + o.scheme + "'");
   offload::SelectorConfig sc;

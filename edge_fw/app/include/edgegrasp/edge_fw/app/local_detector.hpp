@@ -6,11 +6,13 @@
 // while the link is down. Built where the edge build has OpenCV DNN (host builds; the cross
 // sysroots have none): elsewhere make_local_detector says so.
 #include <cstdint>
+#include <cstdio>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/protocol/grasp.hpp"
 
 namespace edgegrasp::edge_fw::app {
@@ -31,5 +33,19 @@ std::unique_ptr<LocalDetector> make_local_detector(const std::string& model_dir,
                                                    std::int32_t height, std::int32_t width,
                                                    int threads, std::string& error);
 bool have_local() noexcept;
+
+// Whether this build can run LOCAL at all: ok where it has OpenCV DNN, else kUnavailable ("local":
+// the reason). have_local() is local_support().ok().
+Result<void> local_support();
+
+// AUTO's LOCAL option. AUTO offers LOCAL only where it can run; where it cannot (no OpenCV DNN in
+// this build, or the detector does not load or fit the image size) the option is left out, and
+// this says so once at start on `log` (when not null) as
+//   {"event":"local_unavailable","why":"<the reason>"}
+// and returns the reason (kUnavailable for the build, kUnreadable for the detector; where "local").
+Result<std::unique_ptr<LocalDetector>> local_option_for_auto(const std::string& model_dir,
+                                                             std::int32_t height,
+                                                             std::int32_t width, int threads,
+                                                             std::FILE* log);
 
 }  // namespace edgegrasp::edge_fw::app
