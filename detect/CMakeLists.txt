@@ -10,7 +10,8 @@ add_library(edgegrasp_detect
   src/roi_align.cpp
   src/grasp_decoder.cpp
   src/rect_metric.cpp
-  src/two_stage.cpp)
+  src/two_stage.cpp
+  src/image_tensor.cpp)
 add_library(edgegrasp::detect ALIAS edgegrasp_detect)
 target_include_directories(edgegrasp_detect PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

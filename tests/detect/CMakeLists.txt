@@ -3,6 +3,7 @@
 edgegrasp_add_test(detect_postprocess_test SOURCES postprocess_test.cpp LIBS edgegrasp::detect)
 edgegrasp_add_test(detect_rect_metric_test SOURCES rect_metric_test.cpp LIBS edgegrasp::detect)
 edgegrasp_add_test(detect_golden_test SOURCES golden_test.cpp LIBS edgegrasp::detect)
+edgegrasp_add_test(detect_image_tensor_test SOURCES image_tensor_test.cpp LIBS edgegrasp::detect)
 
 if(TARGET edgegrasp_detect_tools)
   # Imported targets are directory-scoped: the tools library's LibTorch/OpenCV link names need

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "edgegrasp/detect/image_tensor.hpp"
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/detect/two_stage.hpp"
 #endif
@@ -75,12 +76,10 @@ class OpenCvLocalDetector final : public LocalDetector, private detect::StageGra
               std::to_string(3 * plane);
       return false;
     }
-    // uint8 RGB interleaved (HWC) -> float NCHW in [0, 1], the graphs' input.
-    for (std::size_t c = 0; c < 3; ++c) {
-      for (std::size_t i = 0; i < plane; ++i) {
-        image_.data[c * plane + i] = static_cast<float>(rgb[3 * i + c]) * (1.0F / 255.0F);
-      }
-    }
+    // uint8 RGB interleaved (HWC) -> float NCHW in [0, 1], the graphs' input (as the server).
+    const auto w = static_cast<std::size_t>(params_.input_width);
+    detect::to_planar_unit(rgb.data(), static_cast<std::size_t>(params_.input_height), w, 3 * w,
+                           detect::ChannelOrder::kRgb, image_.data.data());
     try {
       auto lists = detect::detect_two_stage(*this, params_, image_);
       out = std::move(lists.at(0));

@@ -8,21 +8,17 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "edgegrasp/detect/image_tensor.hpp"
+
 namespace edgegrasp::server::infer {
 namespace {
 
 using protocol::ErrorCode;
 
-// uint8 RGB interleaved (HWC) -> float NCHW / 255.
+// uint8 RGB interleaved (HWC) -> float NCHW / 255: detect's one conversion (image_tensor.hpp).
 Tensor planar_from_rgb(const std::uint8_t* rgb, std::int64_t h, std::int64_t w) {
-  Tensor t({1, 3, h, w});
-  const auto plane = static_cast<std::size_t>(h * w);
-  for (std::size_t i = 0; i < plane; ++i) {
-    for (std::size_t c = 0; c < 3; ++c) {
-      t.data[c * plane + i] = static_cast<float>(rgb[3 * i + c]) * (1.0f / 255.0f);
-    }
-  }
-  return t;
+  return detect::image_tensor(
+      std::span<const std::uint8_t>(rgb, static_cast<std::size_t>(h * w * 3)), h, w);
 }
 
 }  // namespace
