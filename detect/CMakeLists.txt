@@ -18,4 +18,5 @@ target_include_directories(edgegrasp_detect PUBLIC
 target_compile_features(edgegrasp_detect PUBLIC cxx_std_20)
 target_link_libraries(edgegrasp_detect PUBLIC edgegrasp::protocol PRIVATE edgegrasp::warnings)
 
+add_subdirectory(opencv)
 add_subdirectory(tools)

@@ -13,7 +13,7 @@ target_include_directories(edgegrasp_server_infer PUBLIC include)
 target_link_libraries(edgegrasp_server_infer
   PUBLIC edgegrasp::protocol edgegrasp::entropy edgegrasp::server_net edgegrasp::server_batch
          edgegrasp::server_metrics
-  PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn spdlog::spdlog fmt::fmt
+  PRIVATE edgegrasp::detect_opencv opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn spdlog::spdlog fmt::fmt
           edgegrasp::warnings)
 # libturbojpeg reads a JPEG's declared size before OpenCV decodes it (decompression bombs).
 find_package(PkgConfig REQUIRED)

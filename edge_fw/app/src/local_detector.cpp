@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "edgegrasp/detect/image_tensor.hpp"
+#include "edgegrasp/detect/onnx_graph.hpp"
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/detect/two_stage.hpp"
 #endif
@@ -22,47 +23,13 @@ namespace {
 
 using detect::Tensor;
 
-// One ONNX graph on OpenCV DNN: inputs by name, outputs in the exported order.
-class OnnxGraph {
- public:
-  OnnxGraph(const std::filesystem::path& path, std::string input, std::vector<std::string> outputs)
-      : net_(cv::dnn::readNetFromONNX(path.string())),
-        input_(std::move(input)),
-        outputs_(std::move(outputs)) {
-    net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-    net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-  }
-
-  std::vector<Tensor> run(const Tensor& in) {
-    std::vector<int> dims(in.shape.begin(), in.shape.end());
-    // A header over the caller's data: setInput copies nothing.
-    const cv::Mat blob(static_cast<int>(dims.size()), dims.data(), CV_32F,
-                       const_cast<float*>(in.data.data()));
-    net_.setInput(blob, input_);
-    std::vector<cv::Mat> outs;
-    net_.forward(outs, outputs_);
-    std::vector<Tensor> result(outs.size());
-    for (std::size_t k = 0; k < outs.size(); ++k) {
-      const cv::Mat dense = outs[k].isContinuous() ? outs[k] : outs[k].clone();
-      for (int d = 0; d < dense.dims; ++d) result[k].shape.push_back(dense.size[d]);
-      const auto* p = dense.ptr<float>();
-      result[k].data.assign(p, p + dense.total());
-    }
-    return result;
-  }
-
- private:
-  cv::dnn::Net net_;
-  std::string input_;
-  std::vector<std::string> outputs_;
-};
-
 class OpenCvLocalDetector final : public LocalDetector, private detect::StageGraphs {
  public:
   OpenCvLocalDetector(const std::filesystem::path& dir, detect::DetectorParams params)
       : params_(std::move(params)),
-        backbone_(dir / "backbone_rpn.onnx", "image", {"features", "rpn_logits", "rpn_deltas"}),
-        head_(dir / "roi_head.onnx", "pooled", {"cls_logits", "bbox_deltas"}),
+        backbone_((dir / "backbone_rpn.onnx").string(), {"image"},
+                  {"features", "rpn_logits", "rpn_deltas"}),
+        head_((dir / "roi_head.onnx").string(), {"pooled"}, {"cls_logits", "bbox_deltas"}),
         image_({1, 3, params_.input_height, params_.input_width}) {}
 
   const std::string& name() const override { return name_; }
@@ -93,12 +60,16 @@ class OpenCvLocalDetector final : public LocalDetector, private detect::StageGra
   }
 
  private:
-  std::vector<Tensor> backbone(const Tensor& images) override { return backbone_.run(images); }
-  std::vector<Tensor> roi_head(const Tensor& pooled) override { return head_.run(pooled); }
+  std::vector<Tensor> backbone(const Tensor& images) override {
+    return backbone_.run(std::span<const Tensor>(&images, 1));
+  }
+  std::vector<Tensor> roi_head(const Tensor& pooled) override {
+    return head_.run(std::span<const Tensor>(&pooled, 1));
+  }
 
   std::string name_ = "local";
   detect::DetectorParams params_;
-  OnnxGraph backbone_, head_;
+  detect::OnnxGraph backbone_, head_;  // the server's OpenCV backend runs the same wrapper
   Tensor image_;
 };
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "edgegrasp/detect/onnx_graph.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 
 namespace edgegrasp::server::infer {
@@ -22,17 +23,13 @@ class OpenCvBackend final : public Backend {
       if (spec.path.empty()) continue;
       auto& slot = graphs_[i];
       try {
-        slot.net = cv::dnn::readNetFromONNX(spec.path);
+        slot.net.emplace(spec.path, spec.input_names, spec.output_names);
       } catch (const cv::Exception& e) {
         throw std::runtime_error("opencv: cannot load " + std::string(to_string(Graph(i))) + " '" +
                                  spec.path + "': " + e.what());
       }
-      slot.net->setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-      slot.net->setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
       slot.spec = spec;
-      if (slot.spec.output_names.empty()) {
-        slot.spec.output_names = slot.net->getUnconnectedOutLayersNames();
-      }
+      slot.spec.output_names = slot.net->output_names();
     }
   }
 
@@ -86,39 +83,14 @@ class OpenCvBackend final : public Backend {
   struct Slot;
   static std::vector<Tensor> run_locked(Slot& slot, Graph g, std::span<const Tensor> inputs) {
     try {
-      std::vector<cv::Mat> blobs;  // headers over the caller's data: setInput copies nothing
-      blobs.reserve(inputs.size());
-      for (std::size_t i = 0; i < inputs.size(); ++i) {
-        std::vector<int> dims(inputs[i].shape.begin(), inputs[i].shape.end());
-        blobs.emplace_back(static_cast<int>(dims.size()), dims.data(), CV_32F,
-                           const_cast<float*>(inputs[i].data.data()));
-        const std::string input_name =
-            i < slot.spec.input_names.size() ? slot.spec.input_names[i] : std::string();
-        if (input_name.empty() && inputs.size() > 1) {
-          throw std::runtime_error("graph has several inputs: names are required");
-        }
-        slot.net->setInput(blobs.back(), input_name);
-      }
-      std::vector<cv::Mat> outs;
-      slot.net->forward(outs, slot.spec.output_names);
-      std::vector<Tensor> result;
-      result.reserve(outs.size());
-      for (auto& m : outs) {
-        Tensor t;
-        for (int d = 0; d < m.dims; ++d) t.shape.push_back(m.size[d]);
-        const cv::Mat dense = m.isContinuous() ? m : m.clone();
-        const auto* p = dense.ptr<float>();
-        t.data.assign(p, p + dense.total());
-        result.push_back(std::move(t));
-      }
-      return result;
+      return slot.net->run(inputs);  // detect's one OpenCV DNN wrapper (onnx_graph.hpp)
     } catch (const cv::Exception& e) {
       throw std::runtime_error("opencv: " + std::string(to_string(g)) + ": " + e.what());
     }
   }
 
   struct Slot {
-    std::optional<cv::dnn::Net> net;
+    std::optional<detect::OnnxGraph> net;
     GraphSpec spec;
     std::mutex mutex;
     bool per_sample = false;  // the graph refused a batch > 1
