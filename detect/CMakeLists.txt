@@ -10,11 +10,13 @@ add_library(edgegrasp_detect
   src/roi_align.cpp
   src/grasp_decoder.cpp
   src/rect_metric.cpp
-  src/two_stage.cpp)
+  src/two_stage.cpp
+  src/image_tensor.cpp)
 add_library(edgegrasp::detect ALIAS edgegrasp_detect)
 target_include_directories(edgegrasp_detect PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(edgegrasp_detect PUBLIC cxx_std_20)
 target_link_libraries(edgegrasp_detect PUBLIC edgegrasp::protocol PRIVATE edgegrasp::warnings)
 
+add_subdirectory(opencv)
 add_subdirectory(tools)

@@ -1,5 +1,8 @@
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
 
+#include <string_view>
+#include <utility>
+
 #if EDGEGRASP_EDGE_APP_HAVE_LOCAL
 #include <opencv2/core.hpp>
 #include <opencv2/dnn.hpp>
@@ -7,6 +10,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "edgegrasp/detect/image_tensor.hpp"
+#include "edgegrasp/detect/onnx_graph.hpp"
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/detect/two_stage.hpp"
 #endif
@@ -18,47 +23,13 @@ namespace {
 
 using detect::Tensor;
 
-// One ONNX graph on OpenCV DNN: inputs by name, outputs in the exported order.
-class OnnxGraph {
- public:
-  OnnxGraph(const std::filesystem::path& path, std::string input, std::vector<std::string> outputs)
-      : net_(cv::dnn::readNetFromONNX(path.string())),
-        input_(std::move(input)),
-        outputs_(std::move(outputs)) {
-    net_.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
-    net_.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
-  }
-
-  std::vector<Tensor> run(const Tensor& in) {
-    std::vector<int> dims(in.shape.begin(), in.shape.end());
-    // A header over the caller's data: setInput copies nothing.
-    const cv::Mat blob(static_cast<int>(dims.size()), dims.data(), CV_32F,
-                       const_cast<float*>(in.data.data()));
-    net_.setInput(blob, input_);
-    std::vector<cv::Mat> outs;
-    net_.forward(outs, outputs_);
-    std::vector<Tensor> result(outs.size());
-    for (std::size_t k = 0; k < outs.size(); ++k) {
-      const cv::Mat dense = outs[k].isContinuous() ? outs[k] : outs[k].clone();
-      for (int d = 0; d < dense.dims; ++d) result[k].shape.push_back(dense.size[d]);
-      const auto* p = dense.ptr<float>();
-      result[k].data.assign(p, p + dense.total());
-    }
-    return result;
-  }
-
- private:
-  cv::dnn::Net net_;
-  std::string input_;
-  std::vector<std::string> outputs_;
-};
-
 class OpenCvLocalDetector final : public LocalDetector, private detect::StageGraphs {
  public:
   OpenCvLocalDetector(const std::filesystem::path& dir, detect::DetectorParams params)
       : params_(std::move(params)),
-        backbone_(dir / "backbone_rpn.onnx", "image", {"features", "rpn_logits", "rpn_deltas"}),
-        head_(dir / "roi_head.onnx", "pooled", {"cls_logits", "bbox_deltas"}),
+        backbone_((dir / "backbone_rpn.onnx").string(), {"image"},
+                  {"features", "rpn_logits", "rpn_deltas"}),
+        head_((dir / "roi_head.onnx").string(), {"pooled"}, {"cls_logits", "bbox_deltas"}),
         image_({1, 3, params_.input_height, params_.input_width}) {}
 
   const std::string& name() const override { return name_; }
@@ -72,12 +43,10 @@ class OpenCvLocalDetector final : public LocalDetector, private detect::StageGra
               std::to_string(3 * plane);
       return false;
     }
-    // uint8 RGB interleaved (HWC) -> float NCHW in [0, 1], the graphs' input.
-    for (std::size_t c = 0; c < 3; ++c) {
-      for (std::size_t i = 0; i < plane; ++i) {
-        image_.data[c * plane + i] = static_cast<float>(rgb[3 * i + c]) * (1.0F / 255.0F);
-      }
-    }
+    // uint8 RGB interleaved (HWC) -> float NCHW in [0, 1], the graphs' input (as the server).
+    const auto w = static_cast<std::size_t>(params_.input_width);
+    detect::to_planar_unit(rgb.data(), static_cast<std::size_t>(params_.input_height), w, 3 * w,
+                           detect::ChannelOrder::kRgb, image_.data.data());
     try {
       auto lists = detect::detect_two_stage(*this, params_, image_);
       out = std::move(lists.at(0));
@@ -91,12 +60,16 @@ class OpenCvLocalDetector final : public LocalDetector, private detect::StageGra
   }
 
  private:
-  std::vector<Tensor> backbone(const Tensor& images) override { return backbone_.run(images); }
-  std::vector<Tensor> roi_head(const Tensor& pooled) override { return head_.run(pooled); }
+  std::vector<Tensor> backbone(const Tensor& images) override {
+    return backbone_.run(std::span<const Tensor>(&images, 1));
+  }
+  std::vector<Tensor> roi_head(const Tensor& pooled) override {
+    return head_.run(std::span<const Tensor>(&pooled, 1));
+  }
 
   std::string name_ = "local";
   detect::DetectorParams params_;
-  OnnxGraph backbone_, head_;
+  detect::OnnxGraph backbone_, head_;  // the server's OpenCV backend runs the same wrapper
   Tensor image_;
 };
 
@@ -133,7 +106,7 @@ bool have_local() noexcept {
 std::unique_ptr<LocalDetector> make_local_detector(const std::string& /*model_dir*/,
                                                    std::int32_t /*height*/, std::int32_t /*width*/,
                                                    int /*threads*/, std::string& error) {
-  error = "local: this build has no OpenCV DNN (the LOCAL scheme needs it)";
+  error = local_support().error().describe();
   return nullptr;
 }
 
@@ -142,5 +115,38 @@ bool have_local() noexcept {
 }
 
 #endif
+
+Result<void> local_support() {
+  if (have_local()) return {};
+  return Error{ErrorCode::kUnavailable, "local",
+               "this build has no OpenCV DNN (the LOCAL scheme needs it)"};
+}
+
+Result<std::unique_ptr<LocalDetector>> local_option_for_auto(const std::string& model_dir,
+                                                             std::int32_t height,
+                                                             std::int32_t width, int threads,
+                                                             std::FILE* log) {
+  Error why;
+  if (auto support = local_support(); !support) {
+    why = support.error();
+  } else {
+    std::string error;
+    if (auto local = make_local_detector(model_dir, height, width, threads, error)) return local;
+    // make_local_detector's reasons start with "local: ".
+    constexpr std::string_view kPrefix = "local: ";
+    if (error.starts_with(kPrefix)) error.erase(0, kPrefix.size());
+    why = Error{ErrorCode::kUnreadable, "local", std::move(error)};
+  }
+  if (log != nullptr) {
+    std::string text;
+    for (const char c : why.describe()) {
+      if (c == '"' || c == '\\') text += '\\';
+      text += (static_cast<unsigned char>(c) < 0x20) ? ' ' : c;
+    }
+    std::fprintf(log, "{\"event\":\"local_unavailable\",\"why\":\"%s\"}\n", text.c_str());
+    std::fflush(log);
+  }
+  return why;
+}
 
 }  // namespace edgegrasp::edge_fw::app
