@@ -7,6 +7,7 @@
 #   RENDER_TRAIN    rendered training scenes to have before fine-tuning (default 250; 4 views each;
 #                   ~25 s a scene on one core: the committed archives are unpacked first)
 #   DETECTOR_STAGE3_STEPS  the last fine-tune's steps (default 6300, as shipped: lr x0.1 from 80 %)
+#   CAPACITY_STUDY  1: also train widths 0.25 and 0.5 from scratch for the card's capacity table
 #   DEVICE          cpu (default) or cuda
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -52,6 +53,23 @@ chosen=$($PY -m training.detector.choose training/checkpoints/detector_v3)
 echo "== detector: export $chosen"
 $PY -m training.detector.export --checkpoint "$chosen"
 $PY -m training.detector.history_table --card models/detector/MODEL_CARD.md --every 1200
+
+if [ "${CAPACITY_STUDY:-0}" = 1 ]; then
+  # The capacity study's accuracy half: widths 0.25 and 0.5 from scratch on stage 3's data, the
+  # same steps, batch, lr and seed, compared on validation (the speed half: bench/server/capacity.sh).
+  for w in 0.25 0.5; do
+    nice -n 19 $PY -m training.detector.train --out training/checkpoints/capacity/w$w --width $w \
+      --augment --rescan-every 500 --steps 3000 --batch 4 --threads 1 --lr 1e-3 --save-every 100 \
+      --eval-every 1000 --eval-images 100 --resume --seed 0 \
+      --data 'render*6:training/data/cache/render/train' "${MIX[@]}" \
+      --eval-data render:training/data/cache/render/val --eval-data synthetic:synth_val_photo \
+      --eval-data synthetic:synth_val_single --eval-data synthetic:synth_val_clutter
+  done
+  $PY -m training.detector.capacity --card models/detector/MODEL_CARD.md \
+    --run "shipped (stage 3, step 6000)=training/checkpoints/detector_v3@6000" \
+    --run "ResNet-18 width 0.25=training/checkpoints/capacity/w0.25" \
+    --run "ResNet-18 width 0.5=training/checkpoints/capacity/w0.5"
+fi
 
 echo "== measure: codec RD vs JPEG/WebP/JPEG 2000/AVIF, grasp accuracy through the codec, model card"
 cmake --preset release >/dev/null
