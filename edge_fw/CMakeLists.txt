@@ -15,7 +15,8 @@ add_library(edgegrasp_edge_fw_kernels
   kernels/params_validation.cpp
   kernels/conv2d_common.cpp
   kernels/reference/conv2d.cpp
-  kernels/reference/add.cpp)
+  kernels/reference/add.cpp
+  kernels/reference/depth_to_space.cpp)
 add_library(edgegrasp::edge_fw_kernels ALIAS edgegrasp_edge_fw_kernels)
 target_include_directories(edgegrasp_edge_fw_kernels PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "edgegrasp/edge_fw/kernels/add.hpp"
+#include "edgegrasp/edge_fw/kernels/reference/depth_to_space.hpp"
 #include "edgegrasp/edge_fw/model/preprocess.hpp"
 #include "edgegrasp/edge_fw/model/worker_pool.hpp"
 
@@ -99,8 +100,10 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   const std::int32_t f = model.downsample;
   const bool pad = model.pad_rule == PadRule::kReplicateToMultiple;
   r.tensors_.resize(model.tensors.size());
+  r.input_is_tensor_ = model.input_kind == InputKind::kInt8Tensor;
   r.tensors_[0].shape = {pad ? (height + f - 1) / f * f : height,
-                         pad ? (width + f - 1) / f * f : width, 3};
+                         pad ? (width + f - 1) / f * f : width,
+                         static_cast<std::int32_t>(model.tensors[0].channels)};
   if (auto refused = r.plan_steps(model)) return std::move(*refused);
   r.plan_arena(options.plan);
   r.pack_weights(model);
@@ -138,6 +141,19 @@ std::optional<Error> GraphRunner::plan_steps(const ModelFile& model) {
       packed_total += align_up(s.conv.packed_size);
       scratch_size_ = std::max(scratch_size_, kernels::conv2d_scratch_bytes(s.conv.params, isa_));
       macs_ += conv_macs(s.conv.params);
+    } else if (const auto* d2s = std::get_if<DepthToSpaceOp>(&model.ops[i])) {
+      s.is_d2s = true;
+      s.d2s = {d2s->params, d2s->in_tensor, d2s->out_tensor};
+      const TensorShape in = tensors_[d2s->in_tensor].shape;
+      s.d2s.params.in_h = in.h;
+      s.d2s.params.in_w = in.w;
+      if (!kernels::depth_to_space_is_valid(s.d2s.params) || in.h * s.d2s.params.block > 8192 ||
+          in.w * s.d2s.params.block > 8192) {
+        return Error{ErrorCode::kUnsupportedShape, where,
+                     "DEPTH_TO_SPACE of a " + size_text(in.h, in.w) + " input is too large"};
+      }
+      tensors_[d2s->out_tensor].shape = {in.h * s.d2s.params.block, in.w * s.d2s.params.block,
+                                         s.d2s.params.out_ch};
     } else {
       const auto& add = std::get<AddOp>(model.ops[i]);
       s.is_conv = false;
@@ -166,6 +182,8 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
     const Step& s = steps_[i];
     if (s.is_conv) {
       last_use[s.conv.in] = i;
+    } else if (s.is_d2s) {
+      last_use[s.d2s.in] = i;
     } else {
       last_use[s.add.in1] = i;
       last_use[s.add.in2] = i;
@@ -186,7 +204,7 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
   place(0);
   for (std::size_t i = 0; i < n_ops; ++i) {
     const Step& s = steps_[i];
-    place(s.is_conv ? s.conv.out : s.add.out);
+    place(s.is_conv ? s.conv.out : s.is_d2s ? s.d2s.out : s.add.out);
     if (plan == ArenaPlan::kReuse) {
       std::erase_if(live, [i](const Block& b) { return b.last_use <= i; });
     }
@@ -212,6 +230,7 @@ void GraphRunner::plan_split(const RunnerOptions& options) {
   if (options.threads == 1) return;
   bool any = false;
   for (Step& s : steps_) {
+    if (s.is_d2s) continue;  // a copy: worker 0 runs it whole
     const std::uint64_t work = s.is_conv ? conv_macs(s.conv.params)
                                          : tensors_[s.add.out].shape.elements() * kAddElementWork;
     s.split = work >= options.min_split_work * options.threads;
@@ -236,12 +255,36 @@ std::span<std::byte> GraphRunner::scratch() noexcept {
 }
 
 Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8_t> rgb) {
+  if (input_is_tensor_) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "the model's input is an int8 tensor (input_kind 1): use run_tensor()"};
+  }
   const std::size_t want = static_cast<std::size_t>(height_) * static_cast<std::size_t>(width_) * 3;
   if (rgb.size() != want) {
     return Error{ErrorCode::kInvalidArgument, "input",
                  "image of " + std::to_string(rgb.size()) + " bytes, expected " +
                      size_text(height_, width_) + "x3"};
   }
+  return run_frame(rgb);
+}
+
+Result<std::span<const std::int8_t>> GraphRunner::run_tensor(std::span<const std::int8_t> input) {
+  if (!input_is_tensor_) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "the model's input is the RGB image (input_kind 0): use run()"};
+  }
+  const TensorShape in = tensors_[0].shape;
+  if (input.size() != in.elements()) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "tensor of " + std::to_string(input.size()) + " values, expected " +
+                     size_text(in.h, in.w) + "x" + std::to_string(in.c)};
+  }
+  std::copy(input.begin(), input.end(), tensor_mut(0).begin());
+  return run_frame({});
+}
+
+// One frame after the input checks; `rgb` is empty when tensor 0 already holds an int8 input.
+Result<std::span<const std::int8_t>> GraphRunner::run_frame(std::span<const std::uint8_t> rgb) {
   if (!pool_) {
     run_alone(rgb);
     return tensor(latent_);
@@ -275,7 +318,7 @@ bool GraphRunner::choose_workers() const noexcept {
 
 void GraphRunner::run_alone(std::span<const std::uint8_t> rgb) noexcept {
   const TensorShape in = tensors_[0].shape;
-  preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
+  if (!input_is_tensor_) preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
   for (const Step& s : steps_) run_step(s);
 }
 
@@ -290,6 +333,8 @@ void GraphRunner::run_step(const Step& s) noexcept {
   if (s.is_conv) {
     kernels::conv2d(s.conv.params, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
                     tensor(s.conv.in), tensor_mut(s.conv.out), scratch());
+  } else if (s.is_d2s) {
+    kernels::reference::depth_to_space(s.d2s.params, tensor(s.d2s.in), tensor_mut(s.d2s.out));
   } else {
     kernels::add(s.add.params, isa_, tensor(s.add.in1), tensor(s.add.in2), tensor_mut(s.add.out));
   }
@@ -308,8 +353,10 @@ void GraphRunner::run_steps_job(void* self, std::uint32_t worker) noexcept {
 void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
   const TensorShape in = tensors_[0].shape;
   const Range pre = share(in.h, w, workers);
-  preprocess_rgb_rows(rgb_, height_, width_, in.w, tensor_mut(0),
-                      static_cast<std::int32_t>(pre.begin), static_cast<std::int32_t>(pre.end));
+  if (!input_is_tensor_) {
+    preprocess_rgb_rows(rgb_, height_, width_, in.w, tensor_mut(0),
+                        static_cast<std::int32_t>(pre.begin), static_cast<std::int32_t>(pre.end));
+  }
   bool shared_writes = true;  // since the last sync(), every worker wrote (preprocessing, an op)
   bool solo_writes = false;   // since the last sync(), worker 0 ran ops alone
   for (const Step& s : steps_) {

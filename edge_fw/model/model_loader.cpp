@@ -1,5 +1,6 @@
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -265,6 +266,33 @@ AddOp read_add(Reader& r, std::uint32_t payload, const std::vector<TensorInfo>& 
   return op;
 }
 
+// Version 2's DEPTH_TO_SPACE: block 2 … 8, in channels = out channels · block², and the output
+// keeps the input's quantization (the values are copied).
+DepthToSpaceOp read_depth_to_space(Reader& r, std::uint32_t payload,
+                                   const std::vector<TensorInfo>& tensors, Graph& g) {
+  const std::string& w = r.where();
+  check(payload == 12, ErrorCode::kBadSection, w, "payload_size " + num(payload) + " != 12");
+  DepthToSpaceOp op;
+  op.in_tensor = r.u32("in_tensor");
+  op.out_tensor = r.u32("out_tensor");
+  const TensorInfo& tin = g.use(op.in_tensor, tensors, w, "in_tensor");
+  const TensorInfo& tout = g.produce(op.out_tensor, tensors, w);
+  const std::uint8_t block = r.u8("block");
+  r.reserved_zero(3, "reserved bytes after block");
+  check_range(block, 2, kernels::kMaxDepthToSpaceBlock, w, "block");
+  const std::uint32_t b2 = std::uint32_t{block} * block;
+  check(tin.channels % b2 == 0, ErrorCode::kFieldOutOfRange, w,
+        "in channels " + num(tin.channels) + " not a multiple of block² = " + num(b2));
+  check(tout.channels * b2 == tin.channels, ErrorCode::kFieldOutOfRange, w,
+        "out channels " + num(tout.channels) +
+            " != in channels / block² = " + num(tin.channels / b2));
+  check(tout.zero_point == tin.zero_point && tout.scale == tin.scale, ErrorCode::kFieldOutOfRange,
+        w, "output zero point and scale must equal the input's");
+  op.params.block = block;
+  op.params.out_ch = static_cast<std::int32_t>(tout.channels);
+  return op;
+}
+
 // The header's counts that shape the rest of the file.
 struct Counts {
   std::uint32_t total = 0;  // total_size, checked equal to the file length
@@ -281,8 +309,9 @@ Counts read_header(std::span<const std::uint8_t> data, ModelFile& m) {
   check(std::memcmp(h.take(8, "magic").data(), kMagic, 8) == 0, ErrorCode::kBadMagic, "header",
         "magic is not \"EGMODEL\\0\"");
   const std::uint32_t version = h.u32("format_version");
-  check(version == kFormatVersion, ErrorCode::kBadVersion, "header",
-        "format_version " + num(version) + " unsupported (this loader reads 1)");
+  check(version == kFormatVersion || version == kFormatVersion2, ErrorCode::kBadVersion, "header",
+        "format_version " + num(version) + " unsupported (this loader reads 1 and 2)");
+  m.format_version = version;
   const std::uint32_t header_size = h.u32("header_size");
   check(header_size == kHeaderSize, ErrorCode::kBadHeaderSize, "header",
         "header_size " + num(header_size) + " != 48");
@@ -313,17 +342,27 @@ Counts read_header(std::span<const std::uint8_t> data, ModelFile& m) {
   n.ops = h.u8("op_count");
   n.tensors = h.u16("tensor_count");
   n.latent_channels = h.u16("latent_channels");
-  const std::uint16_t reserved = h.u16("reserved");
+  const std::uint16_t input_kind = h.u16("input_kind");
   check_range(m.nominal_h, 1, 4096, "header", "nominal_h");
   check_range(m.nominal_w, 1, 4096, "header", "nominal_w");
-  check_range(m.in_channels, 3, 3, "header", "in_channels");
+  if (version == kFormatVersion) {
+    check(input_kind == 0, ErrorCode::kNonZeroPadding, "header", "reserved field not 0");
+  }
+  check_range(input_kind, 0, 1, "header", "input_kind");
+  m.input_kind = static_cast<InputKind>(input_kind);
+  if (m.input_kind == InputKind::kRgbImage) {
+    check_range(m.in_channels, 3, 3, "header", "in_channels");
+  } else {
+    check_range(m.in_channels, 1, kMaxChannels, "header", "in_channels");
+  }
   check_range(m.downsample, 1, 64, "header", "downsample");
   check_range(pad_rule, 0, 1, "header", "pad_rule");
   m.pad_rule = static_cast<PadRule>(pad_rule);
+  check(m.input_kind == InputKind::kRgbImage || m.pad_rule == PadRule::kNone,
+        ErrorCode::kFieldOutOfRange, "header", "input_kind 1 (int8 tensor) needs pad_rule 1");
   check_range(n.ops, 1, kMaxOps, "header", "op_count");
   check_range(n.tensors, 2, kMaxTensors, "header", "tensor_count");
   check_range(n.latent_channels, 1, kMaxChannels, "header", "latent_channels");
-  check(reserved == 0, ErrorCode::kNonZeroPadding, "header", "reserved field not 0");
   return n;
 }
 
@@ -385,13 +424,19 @@ void read_tensor_table(Sections& sections, std::uint32_t tensor_count, ModelFile
           "scale is not finite and > 0");
     check(res == 0, ErrorCode::kNonZeroPadding, w, "reserved not 0");
   }
-  check(m.tensors[0].channels == m.in_channels && m.tensors[0].zero_point == -128 &&
-            m.tensors[0].scale == static_cast<float>(1.0 / 255.0),
-        ErrorCode::kFieldOutOfRange, "tensor 0",
-        "input tensor must be 3 channels, zero point -128, scale 1/255");
+  if (m.input_kind == InputKind::kRgbImage) {
+    check(m.tensors[0].channels == m.in_channels && m.tensors[0].zero_point == -128 &&
+              m.tensors[0].scale == static_cast<float>(1.0 / 255.0),
+          ErrorCode::kFieldOutOfRange, "tensor 0",
+          "input tensor must be 3 channels, zero point -128, scale 1/255");
+  } else {
+    check(m.tensors[0].channels == m.in_channels, ErrorCode::kFieldOutOfRange, "tensor 0",
+          "channels " + num(m.tensors[0].channels) + " != in_channels " + num(m.in_channels));
+  }
 }
 
-// Sections 1..op_count, CONV or ADD, in execution order; returns which tensors were written/read.
+// Sections 1..op_count, CONV or ADD (version 2 also D2S), in execution order; returns which
+// tensors were written/read.
 Graph read_ops(Sections& sections, std::uint32_t op_count, ModelFile& m) {
   Graph g;
   g.count = static_cast<std::uint32_t>(m.tensors.size());
@@ -399,11 +444,15 @@ Graph read_ops(Sections& sections, std::uint32_t op_count, ModelFile& m) {
   g.read.assign(g.count, false);
   g.written[0] = true;
   for (std::uint32_t i = 0; i < op_count; ++i) {
-    auto [r, size, tag] = sections.next({"CONV", "ADD "}, 1 + i);
-    Reader named(sections.data(), r.pos(), r.pos() + size,
-                 "op " + num(i) + (tag == "CONV" ? " (CONV)" : " (ADD)"));
+    auto [r, size, tag] = m.format_version == kFormatVersion2
+                              ? sections.next({"CONV", "ADD ", "D2S "}, 1 + i)
+                              : sections.next({"CONV", "ADD "}, 1 + i);
+    const std::string name = tag == "CONV" ? " (CONV)" : tag == "ADD " ? " (ADD)" : " (D2S)";
+    Reader named(sections.data(), r.pos(), r.pos() + size, "op " + num(i) + name);
     if (tag == "CONV") {
       m.ops.emplace_back(read_conv(named, size, m.tensors, g));
+    } else if (tag == "D2S ") {
+      m.ops.emplace_back(read_depth_to_space(named, size, m.tensors, g));
     } else {
       m.ops.emplace_back(read_add(named, size, m.tensors, g));
     }
@@ -474,6 +523,13 @@ ModelFile parse(std::span<const std::uint8_t> data) {
   const Graph g = read_ops(sections, n.ops, m);
   check_graph(m, g, n.latent_channels);
   read_entropy_tables(sections, n.ops, n.latent_channels, n.total, m);
+  const bool uses_v2 = m.input_kind != InputKind::kRgbImage ||
+                       std::any_of(m.ops.begin(), m.ops.end(), [](const Op& op) {
+                         return std::holds_alternative<DepthToSpaceOp>(op);
+                       });
+  check(uses_v2 == (m.format_version == kFormatVersion2), ErrorCode::kBadVersion, "header",
+        "format_version " + num(m.format_version) + " but the file " +
+            (uses_v2 ? "needs" : "does not need") + " version 2");
   return m;
 }
 

@@ -20,6 +20,12 @@ if(OpenSSL_FOUND)
   target_link_libraries(edge_fw_model_loader_test PRIVATE OpenSSL::Crypto)
   target_compile_definitions(edge_fw_model_loader_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
 endif()
+edgegrasp_add_test(edge_fw_depth_to_space_test SOURCES depth_to_space_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::protocol)
+if(OpenSSL_FOUND)
+  target_link_libraries(edge_fw_depth_to_space_test PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(edge_fw_depth_to_space_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
+endif()
 edgegrasp_add_test(edge_fw_encoder_threads_test SOURCES encoder_threads_test.cpp
                    LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_graph_runner_test SOURCES graph_runner_test.cpp LIBS edgegrasp::edge_fw)

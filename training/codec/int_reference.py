@@ -1,4 +1,5 @@
-"""The integer reference of the edge encoder (FORMAT.md section 1): CONV2D, ADD, fused activations.
+"""The integer reference of the edge encoder (FORMAT.md section 1): CONV2D, ADD, fused activations,
+DEPTH_TO_SPACE (codec v2's hyper networks, which take an int8 tensor instead of the image).
 
 This is the ground truth the C++ kernels reproduce bit for bit (golden vectors). Pure numpy;
 accumulators are exact: every product is an integer ≤ 255·127 and a filter has ≤ 65 536 taps, so
@@ -10,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .fixed_point import requantize
-from .model_file import ACT_LEAKY_RELU, AddOp, ConvOp, ModelFile
+from .model_file import ACT_LEAKY_RELU, INPUT_RGB, AddOp, ConvOp, DepthToSpaceOp, ModelFile
 
 _EXACT_LIMIT = float(1 << 53)
 
@@ -58,6 +59,17 @@ def add(x1: np.ndarray, zp1: int, x2: np.ndarray, zp2: int, out_zp: int, op: Add
     return np.clip(out_zp + v, op.act_min, op.act_max).astype(np.int8)
 
 
+def depth_to_space(x: np.ndarray, block: int) -> np.ndarray:
+    """[H, W, C·b²] → [H·b, W·b, C]: out[y·b + dy, x·b + dx, c] = in[y, x, (c·b + dy)·b + dx]
+    (pixel_shuffle's channel order, in NHWC); values unchanged."""
+    h, w, cb = x.shape
+    if cb % (block * block):
+        raise ValueError(f"{cb} channels are not a multiple of block² = {block * block}")
+    c = cb // (block * block)
+    t = x.reshape(h, w, c, block, block).transpose(0, 3, 1, 4, 2)  # [y, dy, x, dx, c]
+    return np.ascontiguousarray(t.reshape(h * block, w * block, c))
+
+
 def _activate(acc, activation, mult, shift, neg_mult, neg_shift):
     pos = requantize(acc, mult, shift)
     if activation != ACT_LEAKY_RELU:
@@ -80,12 +92,24 @@ def run_encoder(model: ModelFile, rgb: np.ndarray, return_all: bool = False):
     """uint8 RGB [H, W, 3] → int8 latent [h, w, C] (NHWC) through the model's op list."""
     if rgb.dtype != np.uint8 or rgb.ndim != 3 or rgb.shape[2] != model.in_channels:
         raise ValueError("input must be uint8 [H, W, in_channels]")
+    if model.input_kind != INPUT_RGB:
+        raise ValueError("the model's input is an int8 tensor: use run_graph")
     if model.pad_rule == 0:
         rgb = pad_input(rgb, model.downsample)
-    tensors: dict[int, np.ndarray] = {0: (rgb.astype(np.int16) - 128).astype(np.int8)}
+    return run_graph(model, (rgb.astype(np.int16) - 128).astype(np.int8), return_all)
+
+
+def run_graph(model: ModelFile, x: np.ndarray, return_all: bool = False):
+    """int8 tensor 0 [H, W, C] (the preprocessed image, or a hyper network's int8 input) → the last
+    op's output through the model's op list (and, with return_all, every tensor by id)."""
+    if x.dtype != np.int8 or x.ndim != 3 or x.shape[2] != model.tensors[0].channels:
+        raise ValueError(f"input must be int8 [H, W, {model.tensors[0].channels}]")
+    tensors: dict[int, np.ndarray] = {0: x}
     zps = [t.zero_point for t in model.tensors]
     for op in model.ops:
-        if isinstance(op, ConvOp):
+        if isinstance(op, DepthToSpaceOp):
+            tensors[op.out_tensor] = depth_to_space(tensors[op.in_tensor], op.block)
+        elif isinstance(op, ConvOp):
             tensors[op.out_tensor] = conv2d(tensors[op.in_tensor], zps[op.in_tensor],
                                             zps[op.out_tensor], op)
         else:

@@ -1,4 +1,4 @@
-"""Writer and reference reader of the edge model file (FORMAT.md section 4, version 1).
+"""Writer and reference reader of the edge model file (FORMAT.md section 4, versions 1 and 2).
 
 `read_model` refuses every file section 4 refuses, raising ModelFormatError that names the field.
 """
@@ -16,6 +16,10 @@ from ..common.crc32c import crc32c
 
 MAGIC = b"EGMODEL\x00"
 FORMAT_VERSION = 1
+FORMAT_VERSION_2 = 2  # version 1 plus input_kind 1 (an int8 tensor input) and the D2S op
+INPUT_RGB = 0
+INPUT_INT8 = 1
+MAX_BLOCK = 8
 HEADER_SIZE = 48
 MAX_TOTAL_SIZE = 16 * 1024 * 1024
 MAX_OPS = 64
@@ -31,6 +35,7 @@ ACT_LEAKY_RELU = 2
 TAG_TENSORS = b"TNSR"
 TAG_CONV = b"CONV"
 TAG_ADD = b"ADD "
+TAG_D2S = b"D2S "
 TAG_ENTROPY = b"ENTR"
 
 _HEADER = struct.Struct("<8sIIII8sHHHHBBHHH")
@@ -38,7 +43,9 @@ _SECTION = struct.Struct("<4sI")
 _TENSOR = struct.Struct("<IifI")
 _CONV_FIXED = struct.Struct("<II4B4BHHB3siifI")
 _ADD = struct.Struct("<IIIB3siif8i")
+_D2S = struct.Struct("<IIB3s")
 assert _HEADER.size == HEADER_SIZE and _CONV_FIXED.size == 40 and _ADD.size == 60
+assert _D2S.size == 12
 
 
 class ModelFormatError(ValueError):
@@ -98,6 +105,15 @@ class AddOp:
 
 
 @dataclass
+class DepthToSpaceOp:
+    """DEPTH_TO_SPACE (FORMAT.md section 1; version 2): [H, W, C·b²] → [H·b, W·b, C]."""
+
+    in_tensor: int
+    out_tensor: int
+    block: int
+
+
+@dataclass
 class EntropyTable:
     """Section 3: values min_c … min_c + n_c − 1 and the escape (the last frequency)."""
 
@@ -117,9 +133,16 @@ class ModelFile:
     downsample: int
     pad_rule: int
     tensors: list[TensorInfo]
-    ops: list[ConvOp | AddOp]
+    ops: list[ConvOp | AddOp | DepthToSpaceOp]
     tables: list[EntropyTable]
     model_id: bytes = field(default=b"")  # filled by read_model / write_model
+    input_kind: int = INPUT_RGB  # INPUT_INT8: tensor 0 is an int8 tensor taken as is (version 2)
+
+    @property
+    def format_version(self) -> int:
+        """2 exactly when the file needs it (an int8 input or a D2S op), else 1."""
+        v2 = self.input_kind != INPUT_RGB or any(isinstance(op, DepthToSpaceOp) for op in self.ops)
+        return FORMAT_VERSION_2 if v2 else FORMAT_VERSION
 
     @property
     def latent_channels(self) -> int:
@@ -164,6 +187,8 @@ def write_model(model: ModelFile, validate: bool = True) -> bytes:
             if op.activation == ACT_LEAKY_RELU:
                 payload += _i32_array(op.neg_multiplier) + _i32_array(op.neg_shift)
             body += _section(TAG_CONV, payload)
+        elif isinstance(op, DepthToSpaceOp):
+            body += _section(TAG_D2S, _D2S.pack(op.in_tensor, op.out_tensor, op.block, bytes(3)))
         else:
             body += _section(TAG_ADD, _ADD.pack(
                 op.in1_tensor, op.in2_tensor, op.out_tensor, op.activation, bytes(3), op.act_min,
@@ -178,10 +203,10 @@ def write_model(model: ModelFile, validate: bool = True) -> bytes:
     total = HEADER_SIZE + len(body)
     tail = struct.pack("<HHHHBBHHH", model.nominal_h, model.nominal_w, model.in_channels,
                        model.downsample, model.pad_rule, len(model.ops), len(model.tensors),
-                       model.latent_channels, 0) + bytes(body)
+                       model.latent_channels, model.input_kind) + bytes(body)
     model_id = hashlib.sha256(tail).digest()[:8]
     after_crc = model_id + tail
-    header_start = MAGIC + struct.pack("<III", FORMAT_VERSION, HEADER_SIZE, total)
+    header_start = MAGIC + struct.pack("<III", model.format_version, HEADER_SIZE, total)
     data = header_start + struct.pack("<I", crc32c(after_crc)) + after_crc
     assert len(data) == total
     model.model_id = model_id
@@ -237,9 +262,10 @@ def read_model(data: bytes) -> ModelFile:
     data = bytes(data)
     _check(len(data) >= HEADER_SIZE, "header", f"file of {len(data)} bytes is shorter than 48")
     (magic, version, header_size, total, crc, model_id, nominal_h, nominal_w, in_channels,
-     downsample, pad_rule, op_count, tensor_count, latent_channels, reserved) = _HEADER.unpack_from(data)
+     downsample, pad_rule, op_count, tensor_count, latent_channels, input_kind) = _HEADER.unpack_from(data)
     _check(magic == MAGIC, "header", "bad magic")
-    _check(version == FORMAT_VERSION, "header", f"format_version {version} unsupported")
+    _check(version in (FORMAT_VERSION, FORMAT_VERSION_2), "header",
+           f"format_version {version} unsupported")
     _check(header_size == HEADER_SIZE, "header", f"header_size {header_size} != 48")
     _check(total == len(data), "header", f"total_size {total} != file length {len(data)}")
     _check(total % 4 == 0 and HEADER_SIZE < total <= MAX_TOTAL_SIZE, "header",
@@ -247,13 +273,19 @@ def read_model(data: bytes) -> ModelFile:
     _check(crc32c(data[24:]) == crc, "header", "crc32c mismatch (corrupted file)")
     _check(hashlib.sha256(data[32:]).digest()[:8] == model_id, "header", "model_id mismatch")
     _check(1 <= nominal_h <= 4096 and 1 <= nominal_w <= 4096, "header", "nominal size out of range")
-    _check(in_channels == 3, "header", f"in_channels {in_channels} != 3")
+    if version == FORMAT_VERSION:
+        _check(input_kind == INPUT_RGB, "header", "reserved field not 0")
+    _check(input_kind in (INPUT_RGB, INPUT_INT8), "header", f"input_kind {input_kind} unknown")
+    if input_kind == INPUT_RGB:
+        _check(in_channels == 3, "header", f"in_channels {in_channels} != 3")
+    else:
+        _check(1 <= in_channels <= MAX_CHANNELS, "header", f"in_channels {in_channels} out of range")
     _check(1 <= downsample <= 64, "header", f"downsample {downsample} out of range")
     _check(pad_rule in (0, 1), "header", f"pad_rule {pad_rule} unknown")
+    _check(input_kind == INPUT_RGB or pad_rule == 1, "header", "input_kind 1 needs pad_rule 1")
     _check(1 <= op_count <= MAX_OPS, "header", f"op_count {op_count} out of range")
     _check(2 <= tensor_count <= MAX_TENSORS, "header", f"tensor_count {tensor_count} out of range")
     _check(1 <= latent_channels <= MAX_CHANNELS, "header", "latent_channels out of range")
-    _check(reserved == 0, "header", "reserved field not 0")
 
     pos = HEADER_SIZE
 
@@ -279,9 +311,12 @@ def read_model(data: bytes) -> ModelFile:
         _check(math.isfinite(scale) and scale > 0, w, f"scale {scale} invalid")
         _check(res == 0, w, "reserved not 0")
         tensors.append(TensorInfo(ch, zp, scale))
-    _check(tensors[0].channels == in_channels and tensors[0].zero_point == -128
-           and tensors[0].scale == _f32(1.0 / 255.0), "tensor 0",
-           "input tensor must be 3 channels, zero point -128, scale 1/255")
+    if input_kind == INPUT_RGB:
+        _check(tensors[0].channels == in_channels and tensors[0].zero_point == -128
+               and tensors[0].scale == _f32(1.0 / 255.0), "tensor 0",
+               "input tensor must be 3 channels, zero point -128, scale 1/255")
+    else:
+        _check(tensors[0].channels == in_channels, "tensor 0", "channels != in_channels")
 
     written = {0}
     read_ids: set[int] = set()
@@ -297,9 +332,10 @@ def read_model(data: bytes) -> ModelFile:
         written.add(tid)
         return tensors[tid]
 
-    ops: list[ConvOp | AddOp] = []
+    ops: list[ConvOp | AddOp | DepthToSpaceOp] = []
+    op_tags = (TAG_CONV, TAG_ADD) + ((TAG_D2S,) if version == FORMAT_VERSION_2 else ())
     for i in range(op_count):
-        tag, r = section((TAG_CONV, TAG_ADD), 1 + i)
+        tag, r = section(op_tags, 1 + i)
         w = f"op {i} ({tag.decode().strip()})"
         if tag == TAG_CONV:
             (in_t, out_t, k_h, k_w, s_h, s_w, pt, pb, pl, pr, in_ch, out_ch, act, res3, amin, amax,
@@ -337,7 +373,7 @@ def read_model(data: bytes) -> ModelFile:
                               shift.astype(np.int32),
                               None if neg_mult is None else neg_mult.astype(np.int32),
                               None if neg_shift is None else neg_shift.astype(np.int32)))
-        else:
+        elif tag == TAG_ADD:
             _check(r.end - r.pos == 60, w, "payload_size != 60")
             (in1, in2, out_t, act, res3, amin, amax, alpha, m1, s1, m2, s2, mo, so, nmo,
              nso) = _ADD.unpack(r.take(60, "add fields"))
@@ -356,6 +392,20 @@ def read_model(data: bytes) -> ModelFile:
                 _check(nmo == 0 and nso == 0, w, "negative pair must be 0 unless LEAKY_RELU")
             ops.append(AddOp(in1, in2, out_t, act, amin, amax, alpha, m1, s1, m2, s2, mo, so,
                              nmo, nso))
+        elif tag == TAG_D2S:
+            _check(r.end - r.pos == 12, w, "payload_size != 12")
+            in_t, out_t, block, res3 = _D2S.unpack(r.take(12, "d2s fields"))
+            _check(res3 == bytes(3), w, "reserved bytes after block not 0")
+            tin = use(in_t, w, "in_tensor")
+            tout = produce(out_t, w)
+            _check(2 <= block <= MAX_BLOCK, w, f"block {block} outside [2, {MAX_BLOCK}]")
+            _check(tin.channels % (block * block) == 0, w,
+                   f"in channels {tin.channels} not a multiple of block² = {block * block}")
+            _check(tout.channels * block * block == tin.channels, w,
+                   f"out channels {tout.channels} != in channels / block²")
+            _check(tout.zero_point == tin.zero_point and tout.scale == tin.scale, w,
+                   "output zero point and scale must equal the input's")
+            ops.append(DepthToSpaceOp(in_t, out_t, block))
         r_left = r.end - r.pos
         _check(r_left == 0, w, f"{r_left} bytes left in the section")
 
@@ -381,6 +431,9 @@ def read_model(data: bytes) -> ModelFile:
         _check(int(freqs.astype(np.int64).sum()) == 65536, w, "frequencies do not sum to 65536")
         tables.append(EntropyTable(min_c, freqs.astype(np.uint16)))
     _check(r.pos == r.end, "ENTR", "bytes left after the last table")
+    uses_v2 = input_kind != INPUT_RGB or any(isinstance(op, DepthToSpaceOp) for op in ops)
+    _check(uses_v2 == (version == FORMAT_VERSION_2), "header",
+           f"format_version {version} but the file {'needs' if uses_v2 else 'does not need'} 2")
     _check(pos == total, "file", f"{total - pos} bytes after the last section")
     return ModelFile(nominal_h, nominal_w, in_channels, downsample, pad_rule, tensors, ops, tables,
-                     model_id)
+                     model_id, input_kind)

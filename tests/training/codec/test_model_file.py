@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from conftest import GOLDEN
-from training.codec.model_file import (ACT_LEAKY_RELU, ACT_NONE, AddOp, ConvOp, ModelFile,
-                                       ModelFormatError, TensorInfo, read_model, write_model)
+from training.codec.model_file import (ACT_LEAKY_RELU, ACT_NONE, INPUT_INT8, INPUT_RGB, AddOp,
+                                       ConvOp, DepthToSpaceOp, ModelFile, ModelFormatError,
+                                       TensorInfo, read_model, write_model)
 from training.codec.entropy_tables import freqs_from_counts
 from training.codec.model_file import EntropyTable
 from training.common.crc32c import crc32c
@@ -151,3 +152,72 @@ def test_reserved_bytes_must_be_zero():
     data[conv_payload + 21] = 1
     with pytest.raises(ModelFormatError, match="reserved"):
         read_model(refit(data))
+
+
+def hyper_model(block=2) -> ModelFile:
+    """Version 2: an int8 input of 8 channels, DEPTH_TO_SPACE to 2 channels, a 1×1 latent conv."""
+    rng = np.random.default_rng(4)
+    tensors = [TensorInfo(8, 5, 1.0), TensorInfo(8 // (block * block), 5, 1.0),
+               TensorInfo(2, 0, 0.25)]
+    d2s = DepthToSpaceOp(0, 1, block)
+    lat = ConvOp(1, 2, 1, 1, 1, 1, 0, 0, 0, 0, tensors[1].channels, 2, ACT_NONE, -128, 127, 0.0,
+                 rng.integers(-127, 128, (2, 1, 1, tensors[1].channels)).astype(np.int8),
+                 np.zeros(2, np.int32), np.full(2, 1 << 30, np.int32), np.full(2, -1, np.int32))
+    tables = [EntropyTable(0, freqs_from_counts([1, 1]))] * 2
+    return ModelFile(4, 4, 8, 1, 1, tensors, [d2s, lat], tables, input_kind=INPUT_INT8)
+
+
+def test_depth_to_space_model_is_version_2_and_round_trips():
+    data = write_model(hyper_model())
+    assert struct.unpack_from("<I", data, 8)[0] == 2
+    assert struct.unpack_from("<H", data, 46)[0] == INPUT_INT8
+    m = read_model(data)
+    assert isinstance(m.ops[0], DepthToSpaceOp) and m.ops[0].block == 2
+    assert m.input_kind == INPUT_INT8 and m.in_channels == 8
+    assert write_model(m) == data
+    assert struct.unpack_from("<I", write_model(tiny_model()), 8)[0] == 1  # v1 files stay v1
+
+
+def test_depth_to_space_fields_are_checked():
+    m = hyper_model()
+    m.ops[0].block = 1
+    assert "block 1" in field_error(m)
+    m = hyper_model()
+    m.ops[0].block = 9
+    assert "block 9" in field_error(m)
+    m = hyper_model(block=2)  # 8 channels in, 2 out: out != in / 4
+    m.tensors[1].channels = 3
+    m.ops[1].in_ch = 3
+    m.ops[1].weights = np.zeros((2, 1, 1, 3), np.int8)
+    assert "out channels" in field_error(m)
+    m = hyper_model()
+    m.tensors[1].zero_point = 4
+    assert "zero point" in field_error(m)
+    m = hyper_model()
+    m.pad_rule = 0
+    assert "pad_rule" in field_error(m)
+    # A version 1 file carries neither the int8 input nor D2S, and a version 2 file needs one.
+    data = bytearray(write_model(hyper_model()))
+    data[8:12] = struct.pack("<I", 1)
+    with pytest.raises(ModelFormatError, match="reserved"):
+        read_model(bytes(data))
+    m = hyper_model()
+    m.input_kind = INPUT_RGB  # still has D2S; tensor 0 is not RGB
+    assert "in_channels 8 != 3" in field_error(m)
+
+
+def test_depth_to_space_reference_is_pixel_shuffle():
+    import torch
+    import torch.nn.functional as F
+
+    from training.codec.int_reference import depth_to_space, run_graph
+
+    rng = np.random.default_rng(5)
+    x = rng.integers(-128, 128, (3, 5, 18)).astype(np.int8)
+    ref = F.pixel_shuffle(torch.tensor(x.astype(np.float32)).permute(2, 0, 1)[None], 3)
+    out = depth_to_space(x, 3)
+    assert out.shape == (9, 15, 2)
+    assert np.array_equal(out, ref[0].permute(1, 2, 0).numpy().astype(np.int8))
+    m = read_model(write_model(hyper_model()))
+    y, tensors = run_graph(m, rng.integers(-128, 128, (2, 3, 8)).astype(np.int8), return_all=True)
+    assert tensors[1].shape == (4, 6, 2) and y.shape == (4, 6, 2)

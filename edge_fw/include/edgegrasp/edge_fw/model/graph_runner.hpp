@@ -1,8 +1,8 @@
 #pragma once
-// The graph runner: runs any loaded model's ops (CONV2D, ADD) over one arena planned when the
-// runner is created. After create(), run() allocates nothing: every tensor, the preprocessed
-// input and the kernels' scratch live in the arena; packed weights live in a second buffer made
-// at create(). The edge's image encoder is one use of it (encoder.hpp).
+// The graph runner: runs any loaded model's ops (CONV2D, ADD, DEPTH_TO_SPACE) over one arena
+// planned when the runner is created. After create(), run() allocates nothing: every tensor, the
+// preprocessed input and the kernels' scratch live in the arena; packed weights live in a second
+// buffer made at create(). The edge's image encoder is one use of it (encoder.hpp).
 
 #include <cstddef>
 #include <cstdint>
@@ -72,7 +72,12 @@ class GraphRunner {
   // the latent: NHWC int8, latent_shape()), a view into the arena valid until the next call.
   // Refuses (kInvalidArgument) an rgb of the wrong size without touching the arena. Allocates
   // only to describe a refusal.
+  // Refuses (kInvalidArgument) a model whose input is an int8 tensor (use run_tensor()).
   Result<std::span<const std::int8_t>> run(std::span<const std::uint8_t> rgb);
+  // The same for a model whose input is an int8 tensor (format version 2, input_kind 1: codec
+  // v2's hyper networks): `input` is height×width×in_channels int8, NHWC, copied into the arena
+  // as is. Refuses (kInvalidArgument) an RGB model or an input of the wrong size.
+  Result<std::span<const std::int8_t>> run_tensor(std::span<const std::int8_t> input);
 
   // The tensor `t` of the last run() (for op-by-op comparisons), NHWC. With ArenaPlan::kReuse
   // only the latent is sure to survive the frame.
@@ -116,11 +121,17 @@ class GraphRunner {
     kernels::AddParams params;
     std::uint32_t in1, in2, out;
   };
+  struct DepthToSpaceStep {
+    kernels::DepthToSpaceParams params;
+    std::uint32_t in, out;
+  };
   struct Step {
     bool is_conv;
     bool split;  // shared by the workers (else worker 0 runs it whole)
     ConvStep conv;
     AddStep add;
+    bool is_d2s = false;  // never split (a copy)
+    DepthToSpaceStep d2s{};
   };
 
   GraphRunner() = default;
@@ -131,6 +142,7 @@ class GraphRunner {
 
   std::span<std::int8_t> tensor_mut(std::uint32_t t) noexcept;
   std::span<std::byte> scratch() noexcept;
+  Result<std::span<const std::int8_t>> run_frame(std::span<const std::uint8_t> rgb);
   void run_step(const Step& s) noexcept;
   void run_alone(std::span<const std::uint8_t> rgb) noexcept;
   void run_on_workers(std::span<const std::uint8_t> rgb) noexcept;
@@ -139,6 +151,7 @@ class GraphRunner {
   static void run_steps_job(void* self, std::uint32_t worker) noexcept;
 
   std::int32_t height_ = 0, width_ = 0;
+  bool input_is_tensor_ = false;  // InputKind::kInt8Tensor: run_tensor() fills tensor 0
   kernels::Isa isa_{};
   std::vector<Tensor> tensors_;
   std::vector<Step> steps_;

@@ -1,5 +1,6 @@
 #pragma once
-// The edge model file of models/FORMAT.md section 4 (format version 1), as the loader returns it.
+// The edge model file of models/FORMAT.md section 4 (format versions 1 and 2), as the loader
+// returns it.
 
 #include <array>
 #include <cstdint>
@@ -8,11 +9,15 @@
 
 #include "edgegrasp/edge_fw/kernels/add_params.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d_params.hpp"
+#include "edgegrasp/edge_fw/kernels/depth_to_space_params.hpp"
 #include "edgegrasp/entropy/coding_tables.hpp"
 
 namespace edgegrasp::edge_fw::model {
 
 inline constexpr std::uint32_t kFormatVersion = 1;
+// Version 2 = version 1 + an int8 tensor input (InputKind::kInt8Tensor) + the D2S op; a file is
+// version 2 exactly when it uses one of them.
+inline constexpr std::uint32_t kFormatVersion2 = 2;
 inline constexpr std::uint32_t kHeaderSize = 48;
 inline constexpr std::uint32_t kMaxTotalSize = 16u * 1024u * 1024u;
 inline constexpr std::uint32_t kMaxOps = 64;
@@ -20,6 +25,9 @@ inline constexpr std::uint32_t kMaxTensors = 256;
 inline constexpr std::uint32_t kMaxChannels = 1024;
 
 enum class PadRule : std::uint8_t { kReplicateToMultiple = 0, kNone = 1 };
+// Header field input_kind: the uint8 RGB image (preprocessed to tensor 0) or, version 2 only, an
+// int8 tensor taken as is (a hyper network's input: the latent symbols, or z).
+enum class InputKind : std::uint16_t { kRgbImage = 0, kInt8Tensor = 1 };
 
 struct TensorInfo {
   std::uint32_t channels = 0;
@@ -48,7 +56,13 @@ struct AddOp {
   float leaky_alpha = 0.0f;
 };
 
-using Op = std::variant<ConvOp, AddOp>;
+// One DEPTH_TO_SPACE (version 2); params.in_h/in_w follow from the input size.
+struct DepthToSpaceOp {
+  std::uint32_t in_tensor = 0, out_tensor = 0;
+  kernels::DepthToSpaceParams params;
+};
+
+using Op = std::variant<ConvOp, AddOp, DepthToSpaceOp>;
 
 struct ModelFile {
   std::array<std::uint8_t, 8> model_id{};
@@ -56,6 +70,8 @@ struct ModelFile {
   std::uint16_t in_channels = 0;
   std::uint16_t downsample = 0;
   PadRule pad_rule = PadRule::kReplicateToMultiple;
+  InputKind input_kind = InputKind::kRgbImage;
+  std::uint32_t format_version = kFormatVersion;
   std::vector<TensorInfo> tensors;
   std::vector<Op> ops;
   entropy::CodingTables tables;  // one per latent channel
