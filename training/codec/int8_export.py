@@ -1,4 +1,5 @@
-"""Turn a (calibrated) fake-quant Encoder into the edge model file's ops (FORMAT.md sections 1, 4)."""
+"""Turn a (calibrated) fake-quant Encoder into the edge model file's ops (FORMAT.md sections 1, 4);
+codec v2's hyper-encoder and hyper-decoder likewise (format version 2: an int8 input, D2S)."""
 
 from __future__ import annotations
 
@@ -7,8 +8,8 @@ import torch
 
 from . import model as M
 from .fixed_point import quantize_multiplier
-from .model_file import (ACT_LEAKY_RELU, ACT_NONE, AddOp, ConvOp, EntropyTable, ModelFile,
-                         TensorInfo)
+from .model_file import (ACT_LEAKY_RELU, ACT_NONE, INPUT_INT8, AddOp, ConvOp, DepthToSpaceOp,
+                         EntropyTable, ModelFile, TensorInfo)
 from .fake_quant import weight_scale
 
 _M_FLOOR = 2.0 ** -31  # smallest factor we emit; section 1 allows down to 2^-32
@@ -19,8 +20,8 @@ def _f32(x: float) -> float:
 
 
 class _Graph:
-    def __init__(self):
-        self.tensors = [TensorInfo(3, -128, _f32(1.0 / 255.0))]
+    def __init__(self, inp: TensorInfo | None = None):
+        self.tensors = [inp or TensorInfo(3, -128, _f32(1.0 / 255.0))]
         self.ops: list[ConvOp | AddOp] = []
 
     def tensor(self, channels: int, scale: float, zp: int) -> int:
@@ -95,3 +96,44 @@ def encoder_to_model(enc: M.Encoder, delta: float, tables: list[EntropyTable] | 
         from .entropy_tables import freqs_from_counts
         tables = [EntropyTable(0, freqs_from_counts([1, 1]))] * c
     return ModelFile(nominal_hw[0], nominal_hw[1], 3, M.FACTOR, 0, g.tensors, g.ops, tables)
+
+
+def _depth_to_space(g: _Graph, in_t: int, block: int = 2) -> int:
+    """DEPTH_TO_SPACE keeps the input's quantization (it moves values, no arithmetic)."""
+    t = g.tensors[in_t]
+    g.ops.append(DepthToSpaceOp(in_t, g.tensor(t.channels // (block * block), t.scale, t.zero_point),
+                                block))
+    return len(g.tensors) - 1
+
+
+def _placeholder_tables(c: int) -> list[EntropyTable]:
+    from .entropy_tables import freqs_from_counts
+    return [EntropyTable(0, freqs_from_counts([1, 1]))] * c
+
+
+def hyper_encoder_to_model(h_a, tables: list[EntropyTable] | None,
+                           nominal_hw: tuple[int, int] = (30, 40)) -> ModelFile:
+    """h_a (hyperprior.HyperEncoder) as a version 2 file: the int8 latent symbols q (scale 1,
+    zero point 0) → ẑ = round(z) (scale 1, zero point 0); `tables`: z's factorized tables."""
+    g = _Graph(TensorInfo(h_a.a.conv.in_channels, 0, 1.0))
+    t = _conv(g, h_a.a, 0)
+    t = _conv(g, h_a.b, t)
+    _conv(g, h_a.c, t, out_scale=1.0, out_zp=0)
+    c = h_a.c.conv.out_channels
+    return ModelFile(nominal_hw[0], nominal_hw[1], g.tensors[0].channels, 4, 1, g.tensors, g.ops,
+                     tables or _placeholder_tables(c), input_kind=INPUT_INT8)
+
+
+def hyper_decoder_to_model(h_s, v_step: float, nominal_hw: tuple[int, int] = (8, 10)) -> ModelFile:
+    """h_s (hyperprior.HyperDecoder) as a version 2 file: ẑ (scale 1, zero point 0) → the int8 codes
+    v at scale `v_step` (zero point 0) for a latent of 4·hz × 4·wz (no crop: FORMAT.md has no crop
+    op yet, so the latent's sides must be multiples of 4). Its ENTR tables are placeholders: v is
+    not coded, it picks the scale tables."""
+    g = _Graph(TensorInfo(h_s.a.conv.in_channels, 0, 1.0))
+    t = _conv(g, h_s.a, 0)
+    t = _depth_to_space(g, _conv(g, h_s.b, t))
+    t = _depth_to_space(g, _conv(g, h_s.c, t))
+    _conv(g, h_s.d, t, out_scale=v_step, out_zp=0)
+    c = h_s.d.conv.out_channels
+    return ModelFile(nominal_hw[0], nominal_hw[1], g.tensors[0].channels, 1, 1, g.tensors, g.ops,
+                     _placeholder_tables(c), input_kind=INPUT_INT8)
