@@ -55,7 +55,8 @@ add_library(edgegrasp_edge_fw
   model/graph_runner.cpp
   model/worker_pool.cpp
   codec/latent_coder.cpp
-  codec/latent_frame.cpp)
+  codec/latent_frame.cpp
+  codec/hyperprior.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
 target_include_directories(edgegrasp_edge_fw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -13,6 +13,8 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "^arm" AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES 
 endif()
 edgegrasp_add_test(edge_fw_result_test SOURCES result_test.cpp LIBS edgegrasp::edge_fw_result)
 edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw)
+edgegrasp_add_test(edge_fw_codec_v2_golden_test SOURCES codec_v2_golden_test.cpp
+                   LIBS edgegrasp::edge_fw)
 edgegrasp_add_test(edge_fw_model_loader_test SOURCES model_loader_test.cpp
                    LIBS edgegrasp::edge_fw edgegrasp::protocol)
 find_package(OpenSSL QUIET COMPONENTS Crypto)

@@ -1,0 +1,213 @@
+// Codec v2's golden vectors (tests/data/codec_v2/, training/codec/golden_v2.py), bit for bit on
+// every Isa of this target and on one and two threads: image → y (the v1 random model) → h_a →
+// ẑ → h_s → v → scale indices k, every intermediate tensor of both hyper networks, ẑ's bitstream
+// (factorized tables) and y's (the 64 scale tables indexed by k); then the decoder's side: both
+// streams decode, and h_s on the decoded ẑ gives the same k.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "edgegrasp/edge_fw/codec/hyperprior.hpp"
+#include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/model/graph_runner.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/entropy/rans_decoder.hpp"
+#include "edgegrasp/entropy/rans_indexed.hpp"
+#include "golden_files.hpp"
+
+namespace edgegrasp::edge_fw {
+namespace {
+
+using test::read_file;
+using Bytes = std::vector<std::uint8_t>;
+
+std::string data_dir() {
+  return std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/codec_v2/";
+}
+
+model::ModelFile load(const std::string& path) {
+  auto r = model::load_model(read_file(path));
+  if (!r) throw std::runtime_error(path + " refused: " + r.error().describe());
+  return std::move(r).value();
+}
+
+template <class T>
+bool same(std::span<const T> got, const Bytes& want) {
+  return got.size() == want.size() && std::memcmp(got.data(), want.data(), want.size()) == 0;
+}
+
+// The 64 scale tables: consecutive ENTR records (i32 min_c, u32 n_c, u16[n_c + 1], pad to 4).
+entropy::CodingTables scale_tables() {
+  const Bytes b =
+      read_file(std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/entropy/indexed/tables.bin");
+  const auto le32 = [&](std::size_t at) {
+    if (at + 4 > b.size()) throw std::runtime_error("tables.bin truncated");
+    std::uint32_t v;
+    std::memcpy(&v, b.data() + at, 4);  // the targets are little-endian, as the file
+    return v;
+  };
+  std::vector<std::vector<std::uint16_t>> freqs;
+  std::vector<entropy::ChannelTableView> views;
+  std::vector<std::int32_t> mins;
+  for (std::size_t at = 0; at < b.size();) {
+    mins.push_back(static_cast<std::int32_t>(le32(at)));
+    const std::uint32_t n = le32(at + 4);
+    at += 8;
+    if (n > 256 || at + 2 * (n + 1) > b.size()) throw std::runtime_error("bad table record");
+    freqs.emplace_back(n + 1);
+    std::memcpy(freqs.back().data(), b.data() + at, 2 * (n + 1));
+    at += (2 * (n + 1) + 3) / 4 * 4;
+  }
+  for (std::size_t k = 0; k < freqs.size(); ++k) views.push_back({mins[k], freqs[k]});
+  entropy::CodingTables t;
+  if (t.assign(views).error != entropy::Error::kOk) throw std::runtime_error("bad scale table");
+  return t;
+}
+
+struct Vector {
+  std::string name;
+  std::int32_t height = 0, width = 0;
+};
+
+// vectors.json as golden_v2.py writes it (json.dumps, indent 1): each vector's "name", "height",
+// "width"; nothing else is needed, the file names follow from the name.
+std::vector<Vector> read_vectors() {
+  const Bytes b = read_file(data_dir() + "vectors.json");
+  const std::string text(b.begin(), b.end());
+  const auto int_after = [&](std::size_t pos, const char* key) {
+    const std::size_t k = text.find(key, pos);
+    return std::stoi(text.substr(text.find(':', k) + 1));
+  };
+  std::vector<Vector> out;
+  for (std::size_t pos = text.find("\"name\""); pos != std::string::npos;
+       pos = text.find("\"name\"", pos + 1)) {
+    const std::size_t a = text.find('"', text.find(':', pos) + 1);
+    Vector v;
+    v.name = text.substr(a + 1, text.find('"', a + 1) - a - 1);
+    v.height = int_after(pos, "\"height\"");
+    v.width = int_after(pos, "\"width\"");
+    out.push_back(v);
+  }
+  return out;
+}
+
+class CodecV2Golden : public ::testing::Test {
+ protected:
+  model::ModelFile encoder = load(test::golden_dir() + "random_model.egm");
+  model::ModelFile h_a = load(data_dir() + "hyper_encoder.egm");
+  model::ModelFile h_s = load(data_dir() + "hyper_decoder.egm");
+  entropy::CodingTables tables = scale_tables();
+  std::vector<Vector> vectors = read_vectors();
+};
+
+// Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
+void expect_intermediates(const model::GraphRunner& r, const model::ModelFile& m,
+                          const std::string& prefix, const std::string& what) {
+  for (std::uint32_t t = 1; t + 1 < m.tensors.size(); ++t) {
+    const std::string file = prefix + ".t" + std::to_string(t) + ".i8";
+    EXPECT_TRUE(same(r.tensor(t), read_file(data_dir() + file))) << what << ": " << file;
+  }
+}
+
+TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCount) {
+  ASSERT_EQ(vectors.size(), 2u);
+  ASSERT_EQ(tables.channels(), codec::kScaleLevels);
+  for (const Vector& vec : vectors) {
+    const std::string base = data_dir() + vec.name;
+    const Bytes rgb = read_file(base + ".rgb");
+    const Bytes want_y = read_file(base + ".y.i8"), want_z = read_file(base + ".z.i8");
+    const Bytes want_v = read_file(base + ".v.i8"), want_k = read_file(base + ".k.u8");
+    const Bytes want_z_stream = read_file(base + ".z.rans");
+    const Bytes want_y_stream = read_file(base + ".y.rans");
+    for (const kernels::Isa isa : kernels::supported_isas()) {
+      for (const std::uint32_t threads : {1u, 2u}) {
+        const std::string what = vec.name + ", " + std::string(kernels::isa_name(isa)) + ", " +
+                                 std::to_string(threads) + " thread(s)";
+        SCOPED_TRACE(what);
+        const model::RunnerOptions opt{.plan = model::ArenaPlan::kKeepAll,
+                                       .threads = threads,
+                                       .min_split_work = 0,
+                                       .measured_fallback = false};
+        auto enc = model::GraphRunner::create(encoder, vec.height, vec.width, isa, opt);
+        ASSERT_TRUE(enc) << enc.error().describe();
+        const auto y = enc->run(rgb);
+        ASSERT_TRUE(y) << y.error().describe();
+        ASSERT_TRUE(same(*y, want_y));
+        const model::TensorShape ys = enc->latent_shape();
+
+        auto ha = codec::HyperEncoder::create(h_a, ys.h, ys.w, isa, opt);
+        ASSERT_TRUE(ha) << ha.error().describe();
+        const auto z = ha->run(*y);
+        ASSERT_TRUE(z) << z.error().describe();
+        EXPECT_TRUE(same(*z, want_z));
+        expect_intermediates(ha->runner(), h_a, vec.name + ".ha", what);
+
+        auto si = codec::ScaleIndexer::create(h_s, ys.h, ys.w, isa, opt);
+        ASSERT_TRUE(si) << si.error().describe();
+        const auto k = si->run(*z);
+        ASSERT_TRUE(k) << k.error().describe();
+        EXPECT_TRUE(same(si->codes(), want_v));
+        EXPECT_TRUE(same(*k, want_k));
+        expect_intermediates(si->runner(), h_s, vec.name + ".hs", what);
+
+        Bytes z_stream(codec::max_bitstream_bytes(z->size()));
+        const auto ez = codec::encode_latent(*z, ha->z_tables(), z_stream);
+        ASSERT_EQ(ez.error, entropy::Error::kOk);
+        z_stream.resize(ez.bytes);
+        EXPECT_EQ(z_stream, want_z_stream);
+        Bytes y_stream(codec::max_bitstream_bytes(y->size()));
+        const auto ey = entropy::rans_encode_indexed(*y, *k, tables, y_stream);
+        ASSERT_EQ(ey.error, entropy::Error::kOk);
+        y_stream.resize(ey.bytes);
+        EXPECT_EQ(y_stream, want_y_stream);
+
+        // The decoder's side: ẑ from its stream, k again from h_s, then y.
+        std::vector<std::int8_t> z_dec(z->size()), y_dec(y->size());
+        ASSERT_EQ(entropy::rans_decode(want_z_stream, ha->z_tables(), z_dec).error,
+                  entropy::Error::kOk);
+        const std::vector<std::uint8_t> k_enc(k->begin(), k->end());
+        const auto k_dec = si->run(z_dec);
+        ASSERT_TRUE(k_dec);
+        EXPECT_TRUE(std::equal(k_dec->begin(), k_dec->end(), k_enc.begin(), k_enc.end()));
+        ASSERT_EQ(entropy::rans_decode_indexed(want_y_stream, *k_dec, tables, y_dec).error,
+                  entropy::Error::kOk);
+        EXPECT_TRUE(same(std::span<const std::int8_t>(y_dec), want_y));
+      }
+    }
+  }
+}
+
+// Given the hyper networks, the wrappers refuse what they cannot run: an RGB model, a latent whose
+// sides are not multiples of 4 (320×240's 30×40: Python crops there, FORMAT.md cannot yet), and a
+// ẑ or y of the wrong size.
+TEST_F(CodecV2Golden, Refusals_NameTheReason) {
+  const kernels::Isa isa = kernels::best_isa();
+  const auto rgb_model = codec::HyperEncoder::create(encoder, 8, 8, isa);
+  ASSERT_FALSE(rgb_model);
+  EXPECT_EQ(rgb_model.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_FALSE(codec::ScaleIndexer::create(encoder, 8, 8, isa));
+  const auto qvga = codec::ScaleIndexer::create(h_s, 30, 40, isa);
+  ASSERT_FALSE(qvga);
+  EXPECT_EQ(qvga.error().code, ErrorCode::kUnsupportedShape);
+  EXPECT_EQ(qvga.error().describe(),
+            "scale indexer: latent 30x40 is not a multiple of 4 on both sides (no crop op in the "
+            "model file yet)");
+  auto si = codec::ScaleIndexer::create(h_s, 8, 12, isa);
+  ASSERT_TRUE(si) << si.error().describe();
+  EXPECT_EQ(si->z_shape().h, 2);
+  EXPECT_EQ(si->z_shape().w, 3);
+  const std::vector<std::int8_t> short_z(2 * 3 * 32 - 1);
+  const auto refused = si->run(short_z);
+  ASSERT_FALSE(refused);
+  EXPECT_EQ(refused.error().describe(), "input: tensor of 191 values, expected 2x3x32");
+  auto ha = codec::HyperEncoder::create(h_a, 8, 12, isa);
+  ASSERT_TRUE(ha) << ha.error().describe();
+  EXPECT_EQ(ha->z_shape().h, 2);
+  EXPECT_EQ(ha->z_shape().w, 3);
+  EXPECT_FALSE(ha->run(std::vector<std::int8_t>(8 * 12 * 64 + 1)));
+}
+
+}  // namespace
+}  // namespace edgegrasp::edge_fw
