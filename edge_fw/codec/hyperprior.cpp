@@ -1,7 +1,10 @@
 #include "edgegrasp/edge_fw/codec/hyperprior.hpp"
 
+#include <algorithm>
 #include <string>
 #include <variant>
+
+#include "edgegrasp/edge_fw/kernels/reference/depth_to_space.hpp"
 
 namespace edgegrasp::edge_fw::codec {
 namespace {
@@ -45,37 +48,95 @@ Result<HyperEncoder> HyperEncoder::create(const model::ModelFile& h_a, std::int3
 Result<ScaleIndexer> ScaleIndexer::create(const model::ModelFile& h_s, std::int32_t latent_h,
                                           std::int32_t latent_w, kernels::Isa isa,
                                           const model::RunnerOptions& options) {
+  const auto refuse = [](std::string why) {
+    return Error{ErrorCode::kInvalidArgument, "scale indexer", std::move(why)};
+  };
   if (h_s.input_kind != model::InputKind::kInt8Tensor) {
-    return Error{ErrorCode::kInvalidArgument, "scale indexer",
-                 "the model's input is not an int8 tensor (input_kind 1)"};
+    return refuse("the model's input is not an int8 tensor (input_kind 1)");
   }
   const std::int32_t up = upsampling(h_s);
-  if (up < 1) {
-    return Error{ErrorCode::kInvalidArgument, "scale indexer",
-                 "the model does not upsample both axes by one whole factor"};
+  if (up < 1) return refuse("the model does not upsample both axes by one whole factor");
+  const std::size_t n = h_s.ops.size();
+  const auto* last = std::get_if<model::ConvOp>(&h_s.ops[n - 1]);
+  const auto* d2s = n >= 3 ? std::get_if<model::DepthToSpaceOp>(&h_s.ops[n - 2]) : nullptr;
+  const auto* before = n >= 3 ? std::get_if<model::ConvOp>(&h_s.ops[n - 3]) : nullptr;
+  if (last == nullptr || d2s == nullptr || before == nullptr ||
+      d2s->in_tensor != before->out_tensor || last->in_tensor != d2s->out_tensor) {
+    return refuse("the model's last ops are not CONV -> D2S -> CONV");
   }
-  if (latent_h < 1 || latent_w < 1 || latent_h % up != 0 || latent_w % up != 0) {
+  if (latent_h < 1 || latent_w < 1 || latent_h > 8192 || latent_w > 8192) {
+    return refuse("latent " + size_text(latent_h, latent_w) + " outside 1..8192");
+  }
+  // The head: h_s without its last two ops (its output is the conv before the D2S).
+  model::ModelFile head_model = h_s;
+  head_model.ops.resize(n - 2);
+  auto head = model::GraphRunner::create(head_model, (latent_h + up - 1) / up,
+                                         (latent_w + up - 1) / up, isa, options);
+  if (!head) return head.error();
+  kernels::DepthToSpaceParams p = d2s->params;
+  p.in_h = head->latent_shape().h;
+  p.in_w = head->latent_shape().w;
+  if (p.in_h * p.block < latent_h || p.in_w * p.block < latent_w) {
     return Error{ErrorCode::kUnsupportedShape, "scale indexer",
-                 "latent " + size_text(latent_h, latent_w) + " is not a multiple of " +
-                     std::to_string(up) + " on both sides (no crop op in the model file yet)"};
+                 "the model's grid " + size_text(p.in_h * p.block, p.in_w * p.block) +
+                     " is smaller than the latent " + size_text(latent_h, latent_w)};
   }
-  auto r = model::GraphRunner::create(h_s, latent_h / up, latent_w / up, isa, options);
-  if (!r) return r.error();
-  const model::TensorShape v = r->latent_shape();
-  if (v.h != latent_h || v.w != latent_w) {
+  // The tail: the last conv alone, its input the cropped grid (an int8 tensor with the D2S's
+  // quantization).
+  model::ModelFile tail_model;
+  tail_model.input_kind = model::InputKind::kInt8Tensor;
+  tail_model.pad_rule = model::PadRule::kNone;
+  tail_model.downsample = 1;
+  tail_model.in_channels = static_cast<std::uint16_t>(h_s.tensors[d2s->out_tensor].channels);
+  tail_model.tensors = {h_s.tensors[d2s->out_tensor], h_s.tensors[last->out_tensor]};
+  model::ConvOp conv = *last;
+  conv.in_tensor = 0;
+  conv.out_tensor = 1;
+  tail_model.ops.emplace_back(std::move(conv));
+  auto tail = model::GraphRunner::create(tail_model, latent_h, latent_w, isa, options);
+  if (!tail) return tail.error();
+  if (tail->latent_shape().h != latent_h || tail->latent_shape().w != latent_w) {
     return Error{ErrorCode::kUnsupportedShape, "scale indexer",
-                 "the model's output is " + size_text(v.h, v.w) + ", not the latent's " +
-                     size_text(latent_h, latent_w)};
+                 "the last conv's output is " +
+                     size_text(tail->latent_shape().h, tail->latent_shape().w) +
+                     ", not the latent's " + size_text(latent_h, latent_w)};
   }
-  const std::uint32_t v_tensor = h_s.latent_op().out_tensor;
-  return ScaleIndexer(std::move(r).value(), v_tensor, v.elements());
+  ScaleIndexer s(std::move(head).value(), std::move(tail).value());
+  s.d2s_ = p;
+  s.grid_tensor_ = d2s->out_tensor;
+  s.v_tensor_ = last->out_tensor;
+  s.grid_.resize(kernels::depth_to_space_elements(p));
+  s.latent_h_ = latent_h;
+  s.latent_w_ = latent_w;
+  s.cropped_.resize(static_cast<std::size_t>(latent_h) * static_cast<std::size_t>(latent_w) *
+                    static_cast<std::size_t>(p.out_ch));
+  s.index_.resize(s.tail_.latent_shape().elements());
+  return s;
 }
 
 Result<std::span<const std::uint8_t>> ScaleIndexer::run(std::span<const std::int8_t> z_hat) {
-  const auto v = runner_.run_tensor(z_hat);
+  const auto before = head_.run_tensor(z_hat);
+  if (!before) return before.error();
+  kernels::reference::depth_to_space(d2s_, *before, grid_);
+  // Rows 0 … latent_h − 1, and of each the first latent_w pixels (all channels: contiguous).
+  const std::size_t row =
+      static_cast<std::size_t>(latent_w_) * static_cast<std::size_t>(d2s_.out_ch);
+  const std::size_t grid_row =
+      static_cast<std::size_t>(d2s_.in_w * d2s_.block) * static_cast<std::size_t>(d2s_.out_ch);
+  for (std::size_t y = 0; y < static_cast<std::size_t>(latent_h_); ++y) {
+    std::copy_n(grid_.begin() + static_cast<std::ptrdiff_t>(y * grid_row), row,
+                cropped_.begin() + static_cast<std::ptrdiff_t>(y * row));
+  }
+  const auto v = tail_.run_tensor(cropped_);
   if (!v) return v.error();
   for (std::size_t i = 0; i < v->size(); ++i) index_[i] = scale_index((*v)[i]);
   return std::span<const std::uint8_t>(index_);
+}
+
+std::span<const std::int8_t> ScaleIndexer::tensor(std::uint32_t t) const noexcept {
+  if (t == grid_tensor_) return grid_;
+  if (t == v_tensor_) return codes();
+  return head_.tensor(t);
 }
 
 }  // namespace edgegrasp::edge_fw::codec

@@ -1,8 +1,9 @@
 // Codec v2's golden vectors (tests/data/codec_v2/, training/codec/golden_v2.py), bit for bit on
 // every Isa of this target and on one and two threads: image → y (the v1 random model) → h_a →
-// ẑ → h_s → v → scale indices k, every intermediate tensor of both hyper networks, ẑ's bitstream
-// (factorized tables) and y's (the 64 scale tables indexed by k); then the decoder's side: both
-// streams decode, and h_s on the decoded ẑ gives the same k.
+// ẑ → h_s (its grid cropped to the latent before the last conv) → v → scale indices k, every
+// intermediate tensor of both hyper networks, ẑ's bitstream (factorized tables) and y's (the 64
+// scale tables indexed by k); then the decoder's side: both streams decode, and h_s on the decoded
+// ẑ gives the same k.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -103,8 +104,9 @@ class CodecV2Golden : public ::testing::Test {
 };
 
 // Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
-void expect_intermediates(const model::GraphRunner& r, const model::ModelFile& m,
-                          const std::string& prefix, const std::string& what) {
+template <class Net>  // GraphRunner or ScaleIndexer: tensor(t) by the file's tensor ids
+void expect_intermediates(const Net& r, const model::ModelFile& m, const std::string& prefix,
+                          const std::string& what) {
   for (std::uint32_t t = 1; t + 1 < m.tensors.size(); ++t) {
     const std::string file = prefix + ".t" + std::to_string(t) + ".i8";
     EXPECT_TRUE(same(r.tensor(t), read_file(data_dir() + file))) << what << ": " << file;
@@ -112,7 +114,7 @@ void expect_intermediates(const model::GraphRunner& r, const model::ModelFile& m
 }
 
 TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCount) {
-  ASSERT_EQ(vectors.size(), 2u);
+  ASSERT_EQ(vectors.size(), 3u);  // 8×8, 12×16 and 5×7 latents (the last makes h_s crop)
   ASSERT_EQ(tables.channels(), codec::kScaleLevels);
   for (const Vector& vec : vectors) {
     const std::string base = data_dir() + vec.name;
@@ -150,7 +152,7 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
         ASSERT_TRUE(k) << k.error().describe();
         EXPECT_TRUE(same(si->codes(), want_v));
         EXPECT_TRUE(same(*k, want_k));
-        expect_intermediates(si->runner(), h_s, vec.name + ".hs", what);
+        expect_intermediates(*si, h_s, vec.name + ".hs", what);
 
         Bytes z_stream(codec::max_bitstream_bytes(z->size()));
         const auto ez = codec::encode_latent(*z, ha->z_tables(), z_stream);
@@ -179,33 +181,49 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
   }
 }
 
-// Given the hyper networks, the wrappers refuse what they cannot run: an RGB model, a latent whose
-// sides are not multiples of 4 (320×240's 30×40: Python crops there, FORMAT.md cannot yet), and a
-// ẑ or y of the wrong size.
-TEST_F(CodecV2Golden, Refusals_NameTheReason) {
+// Given the hyper networks, the wrappers refuse what they cannot run (an RGB model; as h_s, a
+// network that does not upsample or does not end in CONV → D2S → CONV; a ẑ or y of the wrong
+// size), and size ẑ for any latent, 320×240's 30×40 included (ẑ 8×10, h_s's grid 32×40 cropped).
+TEST_F(CodecV2Golden, SizesAndRefusals) {
   const kernels::Isa isa = kernels::best_isa();
   const auto rgb_model = codec::HyperEncoder::create(encoder, 8, 8, isa);
   ASSERT_FALSE(rgb_model);
   EXPECT_EQ(rgb_model.error().code, ErrorCode::kInvalidArgument);
-  EXPECT_FALSE(codec::ScaleIndexer::create(encoder, 8, 8, isa));
-  const auto qvga = codec::ScaleIndexer::create(h_s, 30, 40, isa);
-  ASSERT_FALSE(qvga);
-  EXPECT_EQ(qvga.error().code, ErrorCode::kUnsupportedShape);
-  EXPECT_EQ(qvga.error().describe(),
-            "scale indexer: latent 30x40 is not a multiple of 4 on both sides (no crop op in the "
-            "model file yet)");
+  const auto rgb_hs = codec::ScaleIndexer::create(encoder, 8, 8, isa);
+  ASSERT_FALSE(rgb_hs);
+  EXPECT_EQ(rgb_hs.error().describe(),
+            "scale indexer: the model's input is not an int8 tensor (input_kind 1)");
+  const auto h_a_as_hs = codec::ScaleIndexer::create(h_a, 8, 8, isa);
+  ASSERT_FALSE(h_a_as_hs);
+  EXPECT_EQ(h_a_as_hs.error().describe(),
+            "scale indexer: the model does not upsample both axes by one whole factor");
+  model::ModelFile no_d2s_last = h_s;  // without its last conv: ends in CONV → D2S
+  no_d2s_last.ops.pop_back();
+  const auto bad_tail = codec::ScaleIndexer::create(no_d2s_last, 8, 8, isa);
+  ASSERT_FALSE(bad_tail);
+  EXPECT_EQ(bad_tail.error().describe(),
+            "scale indexer: the model's last ops are not CONV -> D2S -> CONV");
+
+  auto qvga = codec::ScaleIndexer::create(h_s, 30, 40, isa);
+  ASSERT_TRUE(qvga) << qvga.error().describe();
+  EXPECT_EQ(qvga->z_shape().h, 8);
+  EXPECT_EQ(qvga->z_shape().w, 10);
+  const auto k = qvga->run(std::vector<std::int8_t>(8 * 10 * 32, 1));
+  ASSERT_TRUE(k) << k.error().describe();
+  EXPECT_EQ(k->size(), 30u * 40u * 64u);
+  auto ha_qvga = codec::HyperEncoder::create(h_a, 30, 40, isa);
+  ASSERT_TRUE(ha_qvga) << ha_qvga.error().describe();
+  EXPECT_EQ(ha_qvga->z_shape().h, 8);
+  EXPECT_EQ(ha_qvga->z_shape().w, 10);
+
   auto si = codec::ScaleIndexer::create(h_s, 8, 12, isa);
   ASSERT_TRUE(si) << si.error().describe();
-  EXPECT_EQ(si->z_shape().h, 2);
-  EXPECT_EQ(si->z_shape().w, 3);
   const std::vector<std::int8_t> short_z(2 * 3 * 32 - 1);
   const auto refused = si->run(short_z);
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().describe(), "input: tensor of 191 values, expected 2x3x32");
   auto ha = codec::HyperEncoder::create(h_a, 8, 12, isa);
   ASSERT_TRUE(ha) << ha.error().describe();
-  EXPECT_EQ(ha->z_shape().h, 2);
-  EXPECT_EQ(ha->z_shape().w, 3);
   EXPECT_FALSE(ha->run(std::vector<std::int8_t>(8 * 12 * 64 + 1)));
 }
 

@@ -13,8 +13,9 @@ hyper-encoder file's ENTR, v1's coder) and y with the 64 Laplace scale tables in
 h_a and h_s are hyperprior.HyperEncoder/HyperDecoder with seeded random weights (both last convs
 re-drawn wider, so ẑ spans several integers and k most of the table), their activation ranges calibrated on y of
 training photos; z's tables are measured on the same photos and kept narrow so escapes occur.
-Images are 64×64 and 96×128 crops of held-out photos: their latents (8×8, 12×16) have sides that
-are multiples of 4, which h_s needs without a crop op (see int8_export.hyper_decoder_to_model).
+Images are 64×64, 96×128 and 40×56 crops of held-out photos: latents of 8×8 and 12×16 (sides
+multiples of 4: h_s's 1/8 grid is the latent's) and 5×7 (h_s's 8×8 grid is cropped to 5×7 before
+its last conv, as hyperprior.HyperDecoder does and as 320×240's 30×40 latent needs).
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ SEED = 1616
 CROPS = [
     ("a_64x64", "fruits.jpg", 120, 260, 64, 64),
     ("b_96x128", "baboon.jpg", 180, 140, 96, 128),
+    ("c_40x56", "home.jpg", 200, 300, 40, 56),
 ]
 
 
@@ -79,7 +81,7 @@ def hyper_models(encoder: ModelFile) -> tuple[ModelFile, ModelFile]:
         for _ in range(3):  # the EMA ranges settle
             for q in qs:
                 z_hat = torch.clamp(torch.round(h_a(q)), -128, 127)
-                h_s(z_hat, q.shape[2] // 4 * 4, q.shape[3] // 4 * 4)
+                h_s(z_hat, q.shape[2], q.shape[3])
     h_a.eval()
     h_s.eval()
     hs_model = write_and_read(hyper_decoder_to_model(h_s, V_STEP))
@@ -119,7 +121,7 @@ def build(images: dict[str, np.ndarray]) -> dict[str, bytes]:
     for name, rgb in images.items():
         y = int_reference.run_encoder(encoder, rgb)
         z, ha_t = int_reference.run_graph(ha, y, return_all=True)
-        v, hs_t = int_reference.run_graph(hs, z, return_all=True)
+        v, hs_t = int_reference.run_graph(hs, z, return_all=True, crop_last_input=y.shape[:2])
         assert v.shape == y.shape, (v.shape, y.shape)
         k = scale_index(v)
         z_stream = rans.encode(z, ha.tables)

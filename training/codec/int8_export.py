@@ -126,9 +126,9 @@ def hyper_encoder_to_model(h_a, tables: list[EntropyTable] | None,
 
 def hyper_decoder_to_model(h_s, v_step: float, nominal_hw: tuple[int, int] = (8, 10)) -> ModelFile:
     """h_s (hyperprior.HyperDecoder) as a version 2 file: ẑ (scale 1, zero point 0) → the int8 codes
-    v at scale `v_step` (zero point 0) for a latent of 4·hz × 4·wz (no crop: FORMAT.md has no crop
-    op yet, so the latent's sides must be multiples of 4). Its ENTR tables are placeholders: v is
-    not coded, it picks the scale tables."""
+    v at scale `v_step` (zero point 0). For a latent smaller than 4·hz × 4·wz its user crops the last
+    conv's input (int_reference.run_graph's crop_last_input; FORMAT.md section 4). Its ENTR tables
+    are placeholders: v is not coded, it picks the scale tables."""
     g = _Graph(TensorInfo(h_s.a.conv.in_channels, 0, 1.0))
     t = _conv(g, h_s.a, 0)
     t = _depth_to_space(g, _conv(g, h_s.b, t))

@@ -99,14 +99,30 @@ def run_encoder(model: ModelFile, rgb: np.ndarray, return_all: bool = False):
     return run_graph(model, (rgb.astype(np.int16) - 128).astype(np.int8), return_all)
 
 
-def run_graph(model: ModelFile, x: np.ndarray, return_all: bool = False):
+def run_graph(model: ModelFile, x: np.ndarray, return_all: bool = False,
+              crop_last_input: tuple[int, int] | None = None):
     """int8 tensor 0 [H, W, C] (the preprocessed image, or a hyper network's int8 input) → the last
-    op's output through the model's op list (and, with return_all, every tensor by id)."""
+    op's output through the model's op list (and, with return_all, every tensor by id, each as its
+    op wrote it).
+
+    crop_last_input = (h, w): the last op reads its input cropped bottom/right to h × w — codec
+    v2's hyper-decoder for a latent of h × w (FORMAT.md section 4, "Hyper-decoder files"); the
+    file holds no crop op, since h × w is the latent's, known only at run time."""
     if x.dtype != np.int8 or x.ndim != 3 or x.shape[2] != model.tensors[0].channels:
         raise ValueError(f"input must be int8 [H, W, {model.tensors[0].channels}]")
     tensors: dict[int, np.ndarray] = {0: x}
     zps = [t.zero_point for t in model.tensors]
-    for op in model.ops:
+    for i, op in enumerate(model.ops):
+        if crop_last_input is not None and i == len(model.ops) - 1:
+            h, w = crop_last_input
+            src = tensors[op.in_tensor]
+            if not isinstance(op, ConvOp) or h > src.shape[0] or w > src.shape[1]:
+                raise ValueError(f"cannot crop the last op's input {src.shape} to {h}x{w}")
+            tensors = dict(tensors)
+            out = conv2d(np.ascontiguousarray(src[:h, :w]), zps[op.in_tensor],
+                         zps[op.out_tensor], op)
+            tensors[op.out_tensor] = out
+            break
         if isinstance(op, DepthToSpaceOp):
             tensors[op.out_tensor] = depth_to_space(tensors[op.in_tensor], op.block)
         elif isinstance(op, ConvOp):

@@ -40,7 +40,7 @@ def test_files_follow_the_integer_chain():
         assert y.tobytes() == f["y.i8"] and list(y.shape) == v["y_shape_hwc"]
         z, ha_t = int_reference.run_graph(ha, y, return_all=True)
         assert z.tobytes() == f["z.i8"]
-        out, hs_t = int_reference.run_graph(hs, z, return_all=True)
+        out, hs_t = int_reference.run_graph(hs, z, return_all=True, crop_last_input=y.shape[:2])
         assert out.tobytes() == f["v.i8"] and out.shape == y.shape
         k = ((out.astype(np.int32) + 128) >> 2).reshape(-1)
         assert k.astype(np.uint8).tobytes() == f["k.u8"]
@@ -53,4 +53,6 @@ def test_files_follow_the_integer_chain():
         ks |= set(k.tolist())
         escapes += v["z_escapes"] + v["y_escapes"]
     assert len(ks) > SCALE_LEVELS // 2  # the indices cover most of the table
+    cropped = [v for v in manifest["vectors"] if v["y_shape_hwc"][0] % 4 or v["y_shape_hwc"][1] % 4]
+    assert cropped  # one latent makes h_s crop its grid before the last conv
     assert escapes > 0  # both coders' escapes are exercised

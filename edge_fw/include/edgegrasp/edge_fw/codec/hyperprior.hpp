@@ -52,14 +52,16 @@ class HyperEncoder {
 };
 
 // h_s on the edge and the server: ẑ → the codes v → the scale index of every element of y.
+// h_s's last two ops are a DEPTH_TO_SPACE and a CONV (FORMAT.md section 4, "Hyper-decoder
+// files"): the runner `head` runs every op before them, this class the D2S and the crop of its
+// output to the latent's size (a copy), and the runner `tail` the last conv on the cropped grid.
 class ScaleIndexer {
  public:
-  // For a latent of latent_h × latent_w: ẑ is latent / up (rounded up), up being h_s's upsampling
+  // For a latent of latent_h × latent_w: ẑ is latent / up rounded up, up being h_s's upsampling
   // (the product of its DEPTH_TO_SPACE blocks over the product of its conv strides, 4 for
   // hyperprior.HyperDecoder). Refuses (kInvalidArgument, where "scale indexer") a model whose input
-  // is not an int8 tensor or that does not upsample by a whole factor, and (kUnsupportedShape) a
-  // latent whose sides are not multiples of up: FORMAT.md has no crop op yet, and Python's h_s
-  // crops its 1/8 grid before the last conv for such sizes.
+  // is not an int8 tensor, that does not upsample by one whole factor, or whose last ops are not
+  // CONV → D2S → CONV; and whatever GraphRunner::create refuses at these sizes.
   static Result<ScaleIndexer> create(const model::ModelFile& h_s, std::int32_t latent_h,
                                      std::int32_t latent_w, kernels::Isa isa,
                                      const model::RunnerOptions& options = {});
@@ -69,15 +71,23 @@ class ScaleIndexer {
   Result<std::span<const std::uint8_t>> run(std::span<const std::int8_t> z_hat);
 
   // h_s's int8 output v of the last run() (k = scale_index(v) elementwise).
-  std::span<const std::int8_t> codes() const noexcept { return runner_.tensor(v_tensor_); }
-  model::TensorShape z_shape() const noexcept { return runner_.tensor_shape(0); }
-  const model::GraphRunner& runner() const noexcept { return runner_; }
+  std::span<const std::int8_t> codes() const noexcept { return tail_.tensor(1); }
+  // Tensor t of h_s's file as its op wrote it in the last run() (the last D2S's output uncropped);
+  // every one survives the run only with ArenaPlan::kKeepAll.
+  std::span<const std::int8_t> tensor(std::uint32_t t) const noexcept;
+  model::TensorShape z_shape() const noexcept { return head_.tensor_shape(0); }
+  std::uint64_t macs() const noexcept { return head_.macs() + tail_.macs(); }
 
  private:
-  ScaleIndexer(model::GraphRunner r, std::uint32_t v_tensor, std::size_t elements)
-      : runner_(std::move(r)), v_tensor_(v_tensor), index_(elements) {}
-  model::GraphRunner runner_;
-  std::uint32_t v_tensor_;
+  ScaleIndexer(model::GraphRunner head, model::GraphRunner tail) noexcept
+      : head_(std::move(head)), tail_(std::move(tail)) {}
+  model::GraphRunner head_;  // h_s's ops up to the conv before the last D2S
+  model::GraphRunner tail_;  // the last conv
+  kernels::DepthToSpaceParams d2s_;
+  std::uint32_t grid_tensor_ = 0, v_tensor_ = 0;  // tensor ids in h_s's file
+  std::vector<std::int8_t> grid_;                 // the last D2S's output, up·hz × up·wz
+  std::vector<std::int8_t> cropped_;              // its top-left latent_h × latent_w
+  std::int32_t latent_h_ = 0, latent_w_ = 0;
   std::vector<std::uint8_t> index_;
 };
 
