@@ -208,6 +208,9 @@ TEST_F(CodecV2Golden, SizesAndRefusals) {
   ASSERT_TRUE(qvga) << qvga.error().describe();
   EXPECT_EQ(qvga->z_shape().h, 8);
   EXPECT_EQ(qvga->z_shape().w, 10);
+  // MACs as hyperprior.mac_count(240, 320) counts them: h_s 80 527 360 (its 1/8 conv on the
+  // cropped 30×40, not the 32×40 grid), h_a 56 770 560.
+  EXPECT_EQ(qvga->macs(), 80'527'360u);
   const auto k = qvga->run(std::vector<std::int8_t>(8 * 10 * 32, 1));
   ASSERT_TRUE(k) << k.error().describe();
   EXPECT_EQ(k->size(), 30u * 40u * 64u);
@@ -215,6 +218,7 @@ TEST_F(CodecV2Golden, SizesAndRefusals) {
   ASSERT_TRUE(ha_qvga) << ha_qvga.error().describe();
   EXPECT_EQ(ha_qvga->z_shape().h, 8);
   EXPECT_EQ(ha_qvga->z_shape().w, 10);
+  EXPECT_EQ(ha_qvga->runner().macs(), 56'770'560u);
 
   auto si = codec::ScaleIndexer::create(h_s, 8, 12, isa);
   ASSERT_TRUE(si) << si.error().describe();
