@@ -6,6 +6,7 @@
 #include <string>
 
 #include "edgegrasp/edge_fw/kernels/add.hpp"
+#include "edgegrasp/edge_fw/kernels/reference/depth_to_space.hpp"
 #include "edgegrasp/edge_fw/model/preprocess.hpp"
 #include "edgegrasp/edge_fw/model/worker_pool.hpp"
 
@@ -121,6 +122,7 @@ Result<GraphRunner> GraphRunner::create(const ModelFile& model, std::int32_t hei
   r.threads_ = options.threads;
   r.measured_fallback_ = options.measured_fallback;
   r.tensors_.resize(model.tensors.size());
+  r.input_is_tensor_ = model.input_kind == InputKind::kInt8Tensor;
   for (std::size_t t = 0; t < r.tensors_.size(); ++t) r.tensors_[t].shape = (*shapes)[t];
   r.plan_steps(model);
   r.pack_weights(model);  // before fuse_steps: it reads step i as model op i
@@ -139,7 +141,8 @@ Result<std::vector<TensorShape>> plan_tensor_shapes(const ModelFile& model, std:
   std::vector<TensorShape> shapes(model.tensors.size());
   const std::int32_t f = model.downsample;
   const bool pad = model.pad_rule == PadRule::kReplicateToMultiple;
-  shapes[0] = {pad ? (height + f - 1) / f * f : height, pad ? (width + f - 1) / f * f : width, 3};
+  shapes[0] = {pad ? (height + f - 1) / f * f : height, pad ? (width + f - 1) / f * f : width,
+               static_cast<std::int32_t>(model.tensors[0].channels)};
   // In op order: the loader guarantees every input is written before it is read.
   for (std::size_t i = 0; i < model.ops.size(); ++i) {
     const std::string where = "op " + std::to_string(i);
@@ -158,6 +161,16 @@ Result<std::vector<TensorShape>> plan_tensor_shapes(const ModelFile& model, std:
         return Error{ErrorCode::kUnsupportedShape, where, "parameters not valid for the kernels"};
       }
       shapes[conv->out_tensor] = {oh, ow, p.out_ch};
+    } else if (const auto* d2s = std::get_if<DepthToSpaceOp>(&model.ops[i])) {
+      kernels::DepthToSpaceParams p = d2s->params;
+      const TensorShape in = shapes[d2s->in_tensor];
+      p.in_h = in.h;
+      p.in_w = in.w;
+      if (!kernels::depth_to_space_is_valid(p) || in.h * p.block > 8192 || in.w * p.block > 8192) {
+        return Error{ErrorCode::kUnsupportedShape, where,
+                     "DEPTH_TO_SPACE of a " + size_text(in.h, in.w) + " input is too large"};
+      }
+      shapes[d2s->out_tensor] = {in.h * p.block, in.w * p.block, p.out_ch};
     } else {
       const auto& add = std::get<AddOp>(model.ops[i]);
       const TensorShape a = shapes[add.in1_tensor];
@@ -197,6 +210,12 @@ void GraphRunner::plan_steps(const ModelFile& model) {
       packed_total += align_up(s.conv.packed_size);
       scratch_size_ = std::max(scratch_size_, kernels::conv2d_scratch_bytes(s.conv.params, isa_));
       macs_ += conv_macs(s.conv.params);
+    } else if (const auto* d2s = std::get_if<DepthToSpaceOp>(&model.ops[i])) {
+      s.is_d2s = true;
+      s.d2s = {d2s->params, d2s->in_tensor, d2s->out_tensor};
+      const TensorShape in = tensors_[d2s->in_tensor].shape;
+      s.d2s.params.in_h = in.h;
+      s.d2s.params.in_w = in.w;
     } else {
       const auto& add = std::get<AddOp>(model.ops[i]);
       s.is_conv = false;
@@ -222,6 +241,8 @@ void GraphRunner::plan_arena(ArenaPlan plan) {
       last_use[other_input(s)] = i;
     } else if (s.is_conv) {
       last_use[s.conv.in] = i;
+    } else if (s.is_d2s) {
+      last_use[s.d2s.in] = i;
     } else {
       last_use[s.add.in1] = i;
       last_use[s.add.in2] = i;
@@ -276,6 +297,8 @@ void GraphRunner::fuse_steps(const RunnerOptions& options) {
   for (const Step& s : steps_) {
     if (s.is_conv) {
       ++readers[s.conv.in];
+    } else if (s.is_d2s) {
+      ++readers[s.d2s.in];
     } else {
       ++readers[s.add.in1];
       ++readers[s.add.in2];
@@ -285,8 +308,8 @@ void GraphRunner::fuse_steps(const RunnerOptions& options) {
   fused.reserve(steps_.size());
   for (std::size_t i = 0; i < steps_.size(); ++i) {
     Step s = steps_[i];
-    if (s.is_conv && i + 1 < steps_.size() && !steps_[i + 1].is_conv && s.conv.out != latent_ &&
-        readers[s.conv.out] == 1) {
+    if (s.is_conv && i + 1 < steps_.size() && !steps_[i + 1].is_conv && !steps_[i + 1].is_d2s &&
+        s.conv.out != latent_ && readers[s.conv.out] == 1) {
       const AddStep& add = steps_[i + 1].add;
       if ((add.in1 == s.conv.out) != (add.in2 == s.conv.out)) {
         s.fused = true;
@@ -305,6 +328,7 @@ void GraphRunner::plan_split(const RunnerOptions& options) {
   if (options.threads == 1) return;
   bool any = false;
   for (Step& s : steps_) {
+    if (s.is_d2s) continue;  // a copy: worker 0 runs it whole
     const std::uint64_t add_work = tensors_[s.add.out].shape.elements() * kAddElementWork;
     const std::uint64_t work =
         s.is_conv ? conv_macs(s.conv.params) + (s.fused ? add_work : 0) : add_work;
@@ -330,12 +354,36 @@ std::span<std::byte> GraphRunner::scratch(std::size_t shift) noexcept {
 }
 
 Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8_t> rgb) {
+  if (input_is_tensor_) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "the model's input is an int8 tensor (input_kind 1): use run_tensor()"};
+  }
   const std::size_t want = static_cast<std::size_t>(height_) * static_cast<std::size_t>(width_) * 3;
   if (rgb.size() != want) {
     return Error{ErrorCode::kInvalidArgument, "input",
                  "image of " + std::to_string(rgb.size()) + " bytes, expected " +
                      size_text(height_, width_) + "x3"};
   }
+  return run_frame(rgb);
+}
+
+Result<std::span<const std::int8_t>> GraphRunner::run_tensor(std::span<const std::int8_t> input) {
+  if (!input_is_tensor_) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "the model's input is the RGB image (input_kind 0): use run()"};
+  }
+  const TensorShape in = tensors_[0].shape;
+  if (input.size() != in.elements()) {
+    return Error{ErrorCode::kInvalidArgument, "input",
+                 "tensor of " + std::to_string(input.size()) + " values, expected " +
+                     size_text(in.h, in.w) + "x" + std::to_string(in.c)};
+  }
+  std::copy(input.begin(), input.end(), tensor_mut(0).begin());
+  return run_frame({});
+}
+
+// One frame after the input checks; `rgb` is empty when tensor 0 already holds an int8 input.
+Result<std::span<const std::int8_t>> GraphRunner::run_frame(std::span<const std::uint8_t> rgb) {
   if (!pool_) {
     run_alone(rgb);
     return tensor(latent_);
@@ -357,7 +405,7 @@ Result<std::span<const std::int8_t>> GraphRunner::run(std::span<const std::uint8
 
 void GraphRunner::run_alone(std::span<const std::uint8_t> rgb) noexcept {
   const TensorShape in = tensors_[0].shape;
-  preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
+  if (!input_is_tensor_) preprocess_rgb(rgb, height_, width_, in.h, in.w, tensor_mut(0));
   for (const Step& s : steps_) run_step(s);
 }
 
@@ -376,6 +424,8 @@ void GraphRunner::run_step(const Step& s) noexcept {
   } else if (s.is_conv) {
     kernels::conv2d(s.conv.params, isa_, {packed_.get() + s.conv.packed_offset, s.conv.packed_size},
                     tensor(s.conv.in), tensor_mut(s.conv.out), scratch());
+  } else if (s.is_d2s) {
+    kernels::reference::depth_to_space(s.d2s.params, tensor(s.d2s.in), tensor_mut(s.d2s.out));
   } else {
     kernels::add(s.add.params, isa_, tensor(s.add.in1), tensor(s.add.in2), tensor_mut(s.add.out));
   }
@@ -396,8 +446,10 @@ void GraphRunner::run_steps_job(void* self, std::uint32_t worker) noexcept {
 void GraphRunner::run_steps(std::uint32_t w, std::uint32_t workers) noexcept {
   const TensorShape in = tensors_[0].shape;
   const Range pre = share(in.h, w, workers);
-  preprocess_rgb_rows(rgb_, height_, width_, in.w, tensor_mut(0),
-                      static_cast<std::int32_t>(pre.begin), static_cast<std::int32_t>(pre.end));
+  if (!input_is_tensor_) {
+    preprocess_rgb_rows(rgb_, height_, width_, in.w, tensor_mut(0),
+                        static_cast<std::int32_t>(pre.begin), static_cast<std::int32_t>(pre.end));
+  }
   bool shared_writes = true;  // since the last sync(), every worker wrote (preprocessing, an op)
   bool solo_writes = false;   // since the last sync(), worker 0 ran ops alone
   for (const Step& s : steps_) {

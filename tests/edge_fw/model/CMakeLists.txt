@@ -19,3 +19,10 @@ edgegrasp_add_test(edge_fw_fused_conv_add_test SOURCES fused_conv_add_test.cpp
                    LIBS edgegrasp::edge_fw edgegrasp::test_support)
 edgegrasp_add_test(edge_fw_measured_fallback_test SOURCES measured_fallback_test.cpp
                    LIBS edgegrasp::edge_fw)
+# DEPTH_TO_SPACE: the reference kernel, the loader's refusals, the runner.
+edgegrasp_add_test(edge_fw_depth_to_space_test SOURCES depth_to_space_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::protocol)
+if(OpenSSL_FOUND)
+  target_link_libraries(edge_fw_depth_to_space_test PRIVATE OpenSSL::Crypto)
+  target_compile_definitions(edge_fw_depth_to_space_test PRIVATE EDGEGRASP_TEST_HAVE_OPENSSL=1)
+endif()
