@@ -3,6 +3,7 @@
 #include <utility>  // std::exchange, before Asio: its awaitable.hpp needs it
 
 #include <algorithm>
+#include <atomic>
 #include <boost/asio/co_spawn.hpp>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/detached.hpp>
@@ -15,8 +16,7 @@
 #include <boost/asio/use_awaitable.hpp>
 #include <boost/asio/write.hpp>
 #include <condition_variable>
-#include <deque>
-#include <map>
+#include <cstddef>
 #include <mutex>
 #include <random>
 #include <stdexcept>
@@ -42,6 +42,92 @@ std::uint64_t steady_us(Clock::time_point t) {
       std::chrono::duration_cast<std::chrono::microseconds>(t.time_since_epoch()).count());
 }
 
+// A borrowed view of an owning FRAME (the send slots hold owning frames).
+protocol::FrameView frame_view(const protocol::Frame& f) {
+  protocol::FrameView v;
+  v.capture_us = f.capture_us;
+  v.scheme = f.scheme;
+  v.channels = f.channels;
+  v.height = f.height;
+  v.width = f.width;
+  v.image_height = f.image_height;
+  v.image_width = f.image_width;
+  v.scale = f.scale;
+  v.zero_point = f.zero_point;
+  v.data = f.data;
+  return v;
+}
+
+// Memory for the one wake-up handler that can be posted at a time (RobotLink::send posts only
+// when none is pending): Asio takes a handler's memory from its associated allocator, and the
+// default one calls operator new on a thread that does not run the io_context. A second request
+// while the block is taken, or one too big for it, falls back to operator new.
+class HandlerBlock {
+ public:
+  void* allocate(std::size_t bytes, std::size_t align) {
+    if (bytes <= sizeof(storage_) && align <= alignof(std::max_align_t) &&
+        !in_use_.exchange(true, std::memory_order_acquire)) {
+      return storage_;
+    }
+    return ::operator new(bytes);
+  }
+  void deallocate(void* p) noexcept {
+    if (p == static_cast<void*>(storage_)) {
+      in_use_.store(false, std::memory_order_release);
+    } else {
+      ::operator delete(p);
+    }
+  }
+
+ private:
+  alignas(std::max_align_t) std::byte storage_[256];
+  std::atomic<bool> in_use_{false};
+};
+
+template <class T>
+struct BlockAllocator {
+  using value_type = T;
+  explicit BlockAllocator(HandlerBlock* b) noexcept : block(b) {}
+  template <class U>
+  BlockAllocator(const BlockAllocator<U>& other) noexcept : block(other.block) {}  // NOLINT
+  T* allocate(std::size_t n) { return static_cast<T*>(block->allocate(n * sizeof(T), alignof(T))); }
+  void deallocate(T* p, std::size_t) noexcept { block->deallocate(p); }
+  friend bool operator==(const BlockAllocator& a, const BlockAllocator& b) noexcept {
+    return a.block == b.block;
+  }
+  HandlerBlock* block;
+};
+
+// A FIFO of events in one buffer that keeps its capacity (it doubles when full, which only a
+// caller that stops reading events makes happen): no allocation per event, unlike a deque.
+class EventRing {
+ public:
+  explicit EventRing(std::size_t capacity) : buf_(capacity) {}
+  bool empty() const { return count_ == 0; }
+  void push_back(LinkEvent&& e) {
+    if (count_ == buf_.size()) {
+      std::vector<LinkEvent> bigger(buf_.size() * 2);
+      for (std::size_t i = 0; i < count_; ++i) {
+        bigger[i] = std::move(buf_[(head_ + i) % buf_.size()]);
+      }
+      buf_ = std::move(bigger);
+      head_ = 0;
+    }
+    buf_[(head_ + count_) % buf_.size()] = std::move(e);
+    ++count_;
+  }
+  LinkEvent pop_front() {
+    LinkEvent e = std::move(buf_[head_]);
+    head_ = (head_ + 1) % buf_.size();
+    --count_;
+    return e;
+  }
+
+ private:
+  std::vector<LinkEvent> buf_;
+  std::size_t head_ = 0, count_ = 0;
+};
+
 // Why a connection ended, for the kDisconnected event and the log.
 class ConnectionEnded : public std::runtime_error {
  public:
@@ -50,12 +136,15 @@ class ConnectionEnded : public std::runtime_error {
 
 }  // namespace
 
-// One connection: its socket, its queue of frames waiting to be written, and the map from the
-// wire sequence numbers it used back to the frames. Shared by the connection's reader, writer and
-// pinger coroutines; a new connection gets a new Session, so a coroutine of an old one can never
-// touch the next one's state.
+// One connection: its socket, its queue of frames waiting to be written, and the table from the
+// wire sequence numbers it used back to the frames (both reserved when the connection is made).
+// Shared by the connection's reader, writer and pinger coroutines; a new connection gets a new
+// Session, so a coroutine of an old one can never touch the next one's state.
 struct Session {
-  Session(asio::io_context& io, asio::ssl::context* tls_ctx) : wake(io), deadline(io) {
+  Session(asio::io_context& io, asio::ssl::context* tls_ctx, std::size_t max_frames)
+      : wake(io), deadline(io) {
+    queue.reserve(max_frames + 2);  // the frames, one PING, BYE
+    in_flight.reserve(64);          // grows only while a server holds back more answers
     if (tls_ctx != nullptr) {
       tls = std::make_unique<TlsStream>(io, *tls_ctx);
     } else {
@@ -83,17 +172,20 @@ struct Session {
     deadline.cancel();
   }
 
+  enum class Kind : std::uint8_t { kFrame, kPing, kBye };
   struct Outgoing {
     FrameId frame = 0;  // 0: a control message (PING, BYE)
-    protocol::Message message;
+    Kind kind = Kind::kFrame;
+    std::uint32_t slot = 0;     // kFrame: the send slot holding the frame
+    std::uint64_t ping_us = 0;  // kPing
   };
 
   std::unique_ptr<TlsStream> tls;
   std::unique_ptr<tcp::socket> plain;
   asio::steady_timer wake;      // the writer sleeps on it until something is queued
   asio::steady_timer deadline;  // connect/handshake deadline, then the silence watchdog
-  std::deque<Outgoing> queue;
-  std::map<std::uint32_t, FrameId> in_flight;  // seq -> frame, answers not yet received
+  std::vector<Outgoing> queue;  // oldest first; never above its reserved size
+  std::vector<std::pair<std::uint32_t, FrameId>> in_flight;  // seq -> frame, seq increasing
   std::uint64_t epoch = 0;
   bool open = true;
   bool bye_received = false;
@@ -109,10 +201,43 @@ struct RobotLink::Impl {
                     : std::nullopt),
         backoff(options.backoff,
                 options.jitter_seed != 0 ? options.jitter_seed : std::random_device{}()),
-        reconnect_timer(io) {}
+        reconnect_timer(io) {
+    const std::size_t n = 2 * std::max<std::size_t>(options.max_queued_frames, 1) + 1;
+    slots.resize(n);
+    free_slots.reserve(n);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      slots[i].data.reserve(options.frame_slot_bytes);
+      free_slots.push_back(static_cast<std::uint32_t>(n - 1 - i));
+    }
+    submitted.reserve(4 * n);
+  }
+
+  // The wake-up handler send() posts: its memory is `handler_block`.
+  struct Drain {
+    using allocator_type = BlockAllocator<void>;
+    allocator_type get_allocator() const noexcept { return allocator_type(&d->handler_block); }
+    void operator()() const { d->drain(); }
+    Impl* d;
+  };
+  static constexpr std::uint32_t kNoSlot = 0xFFFFFFFFu;
+  struct Submitted {
+    FrameId frame = 0;
+    std::uint64_t epoch = 0;
+    std::uint32_t slot = kNoSlot;  // kNoSlot: superseded while waiting, its slot reused
+  };
 
   LinkOptions options;
   std::optional<asio::ssl::context> tls_ctx;  // outlives io: the streams in io's frames use it
+  // Outlive io too: a wake-up still queued in io when it is destroyed frees its memory here.
+  // Slots: 2 x max_queued_frames + 1 frames with their bytes. A slot is free, or holds a frame
+  // submitted by send() and not yet taken by the I/O thread, or one in a session's queue (at most
+  // max_queued_frames); the I/O thread frees it once the frame is encoded for the wire. So send()
+  // always finds a free slot or the oldest submitted frame's, which is superseded anyway.
+  HandlerBlock handler_block;
+  std::atomic<bool> wake_posted{false};
+  std::vector<protocol::Frame> slots;     // contents: the owner of the slot's index only
+  std::vector<std::uint32_t> free_slots;  // guarded by mutex
+  std::vector<Submitted> submitted;       // guarded by mutex; send order
   asio::io_context io;
   Backoff backoff;
   std::uint32_t failed_in_a_row = 0;  // I/O thread only
@@ -127,7 +252,7 @@ struct RobotLink::Impl {
   // Shared with the caller's thread.
   mutable std::mutex mutex;
   std::condition_variable cv;
-  std::deque<LinkEvent> events;
+  EventRing events{64};
   bool is_connected = false;
   std::uint64_t current_epoch = 0;
   std::uint32_t server_max_payload = 0;
@@ -156,7 +281,44 @@ struct RobotLink::Impl {
     emit(std::move(e));
   }
 
+  // ---- send slots (mutex held) ----
+
+  std::uint32_t take_slot() {
+    if (!free_slots.empty()) {
+      const auto slot = free_slots.back();
+      free_slots.pop_back();
+      return slot;
+    }
+    for (auto& waiting : submitted) {
+      if (waiting.slot != kNoSlot) return std::exchange(waiting.slot, kNoSlot);
+    }
+    throw std::logic_error("RobotLink: no send slot");  // impossible by the count above
+  }
+  void release_slot(std::uint32_t slot) {
+    std::lock_guard lock(mutex);
+    free_slots.push_back(slot);
+  }
+
   // ---- I/O thread ----
+
+  // Moves what send() submitted into the session's queue, in send order.
+  void drain() {
+    wake_posted.store(false);  // a send() from now on posts again
+    for (;;) {
+      Submitted next;
+      {
+        std::lock_guard lock(mutex);
+        if (submitted.empty()) return;
+        next = submitted.front();
+        submitted.erase(submitted.begin());
+      }
+      if (next.slot == kNoSlot) {
+        drop(next.frame, next.epoch, "superseded by a newer frame before the uplink took it");
+      } else {
+        queue_frame(next);
+      }
+    }
+  }
 
   awaitable<void> run() {
     while (!stopping) {
@@ -206,7 +368,9 @@ struct RobotLink::Impl {
       if (was_up) ++stats.failures;
     }
     for (auto& out : s->queue) {
-      if (out.frame != 0) drop(out.frame, s->epoch, "connection ended before it was sent");
+      if (out.kind != Session::Kind::kFrame) continue;
+      release_slot(out.slot);
+      drop(out.frame, s->epoch, "connection ended before it was sent");
     }
     s->queue.clear();
     if (was_up) {
@@ -230,7 +394,8 @@ struct RobotLink::Impl {
   }
 
   awaitable<void> connect_once() {
-    auto s = std::make_shared<Session>(io, tls_ctx ? &*tls_ctx : nullptr);
+    auto s = std::make_shared<Session>(io, tls_ctx ? &*tls_ctx : nullptr,
+                                       std::max<std::size_t>(options.max_queued_frames, 1));
     session = s;
     arm_deadline(s, options.connect_timeout);
     tcp::resolver resolver(io);
@@ -356,7 +521,8 @@ struct RobotLink::Impl {
   void on_message(Session& s, const protocol::EnvelopeView& envelope) {
     const auto& message = envelope.message;
     if (const auto* grasps = std::get_if<protocol::GraspsView>(&message)) {
-      const auto it = s.in_flight.find(grasps->frame_seq);
+      const auto it = std::find_if(s.in_flight.begin(), s.in_flight.end(),
+                                   [&](const auto& f) { return f.first == grasps->frame_seq; });
       if (it == s.in_flight.end()) return;  // not a frame of this connection: never delivered
       LinkEvent e;
       e.kind = LinkEvent::Kind::kGrasps;
@@ -402,14 +568,26 @@ struct RobotLink::Impl {
           co_await s->wake.async_wait(asio::redirect_error(use_awaitable, ec));
           continue;
         }
-        Session::Outgoing out = std::move(s->queue.front());
-        s->queue.pop_front();
+        const Session::Outgoing out = s->queue.front();
+        s->queue.erase(s->queue.begin());
         const std::uint32_t wire_seq = ++seq;
-        const bool is_frame = out.frame != 0;
-        const bool is_bye = std::holds_alternative<protocol::Bye>(out.message);
-        if (is_frame) s->in_flight.emplace(wire_seq, out.frame);
+        const bool is_frame = out.kind == Session::Kind::kFrame;
+        const bool is_bye = out.kind == Session::Kind::kBye;
         bytes.clear();
-        protocol::encode(protocol::Envelope{wire_seq, std::move(out.message)}, bytes);
+        if (is_frame) {
+          s->in_flight.emplace_back(wire_seq, out.frame);
+          try {
+            protocol::encode(protocol::EnvelopeView{wire_seq, frame_view(slots[out.slot])}, bytes);
+          } catch (...) {
+            release_slot(out.slot);
+            throw;
+          }
+          release_slot(out.slot);  // its bytes are in `bytes` now
+        } else if (is_bye) {
+          protocol::encode(protocol::EnvelopeView{wire_seq, protocol::Bye{}}, bytes);
+        } else {
+          protocol::encode(protocol::EnvelopeView{wire_seq, protocol::Ping{out.ping_us}}, bytes);
+        }
         const auto t0 = Clock::now();
         co_await s->write(asio::buffer(bytes));
         if (is_frame) {
@@ -439,10 +617,10 @@ struct RobotLink::Impl {
     while (s->open) {
       // One PING at a time in the queue: a stalled uplink must not pile them up.
       const bool ping_waiting = std::any_of(s->queue.begin(), s->queue.end(), [](const auto& o) {
-        return std::holds_alternative<protocol::Ping>(o.message);
+        return o.kind == Session::Kind::kPing;
       });
       if (!ping_waiting) {
-        s->queue.push_back({0, protocol::Ping{steady_us(Clock::now())}});
+        s->queue.push_back({0, Session::Kind::kPing, 0, steady_us(Clock::now())});
         s->wake.cancel();
       }
       timer.expires_after(options.ping_period);
@@ -451,24 +629,27 @@ struct RobotLink::Impl {
     }
   }
 
-  void queue_frame(FrameId frame, protocol::Frame f, std::uint64_t epoch) {
+  void queue_frame(const Submitted& f) {
     auto s = session;
-    if (!s || !s->open || s->epoch != epoch || stopping) {
-      drop(frame, epoch, "connection ended before it was sent");
+    if (!s || !s->open || s->epoch != f.epoch || stopping) {
+      release_slot(f.slot);
+      drop(f.frame, f.epoch, "connection ended before it was sent");
       return;
     }
     std::size_t waiting = 0;
-    for (const auto& out : s->queue) waiting += out.frame != 0 ? 1 : 0;
+    for (const auto& out : s->queue) waiting += out.kind == Session::Kind::kFrame ? 1 : 0;
     if (waiting >= options.max_queued_frames) {
       for (auto it = s->queue.begin(); it != s->queue.end(); ++it) {
-        if (it->frame != 0) {
-          drop(it->frame, epoch, "superseded by a newer frame before the uplink took it");
+        if (it->kind == Session::Kind::kFrame) {
+          const FrameId superseded = it->frame;
+          release_slot(it->slot);
           s->queue.erase(it);
+          drop(superseded, f.epoch, "superseded by a newer frame before the uplink took it");
           break;
         }
       }
     }
-    s->queue.push_back({frame, protocol::Message{std::move(f)}});
+    s->queue.push_back({f.frame, Session::Kind::kFrame, f.slot, 0});
     s->wake.cancel();
   }
 };
@@ -482,20 +663,41 @@ RobotLink::~RobotLink() {
   close(std::chrono::milliseconds(0));
 }
 
-std::optional<FrameId> RobotLink::send(protocol::Frame frame) {
+std::optional<FrameId> RobotLink::send(const protocol::FrameView& frame) {
   auto& d = *impl_;
   FrameId id = 0;
   std::uint64_t epoch = 0;
+  std::uint32_t slot = 0;
   {
     std::lock_guard lock(d.mutex);
     if (!d.is_connected || d.closed) return std::nullopt;
     id = ++d.next_frame;
     epoch = d.current_epoch;
+    slot = d.take_slot();
   }
-  asio::post(d.io, [&d, id, epoch, f = std::move(frame)]() mutable {
-    d.queue_frame(id, std::move(f), epoch);
-  });
+  // This thread alone owns the slot now (taken from the free list or from a waiting frame): fill
+  // it without holding the lock. assign() keeps the buffer's capacity.
+  auto& f = d.slots[slot];
+  f.capture_us = frame.capture_us;
+  f.scheme = frame.scheme;
+  f.channels = frame.channels;
+  f.height = frame.height;
+  f.width = frame.width;
+  f.image_height = frame.image_height;
+  f.image_width = frame.image_width;
+  f.scale = frame.scale;
+  f.zero_point = frame.zero_point;
+  f.data.assign(frame.data.begin(), frame.data.end());
+  {
+    std::lock_guard lock(d.mutex);
+    d.submitted.push_back({id, epoch, slot});
+  }
+  if (!d.wake_posted.exchange(true)) asio::post(d.io, Impl::Drain{&d});
   return id;
+}
+
+std::optional<FrameId> RobotLink::send(const protocol::Frame& frame) {
+  return send(frame_view(frame));
 }
 
 std::optional<LinkEvent> RobotLink::next_event(std::chrono::milliseconds timeout) {
@@ -504,8 +706,7 @@ std::optional<LinkEvent> RobotLink::next_event(std::chrono::milliseconds timeout
   const auto until = Clock::now() + timeout;
   for (;;) {
     while (!d.events.empty()) {
-      LinkEvent e = std::move(d.events.front());
-      d.events.pop_front();
+      LinkEvent e = d.events.pop_front();
       const bool answer = e.kind == LinkEvent::Kind::kGrasps;
       if (answer && e.epoch != d.current_epoch) {
         ++d.stats.stale_answers;
@@ -561,7 +762,7 @@ void RobotLink::close(std::chrono::milliseconds drain) {
       return;
     }
     // BYE goes after every queued frame; the server answers them, says BYE and closes.
-    s->queue.push_back({0, protocol::Bye{}});
+    s->queue.push_back({0, Session::Kind::kBye, 0, 0});
     s->wake.cancel();
     s->deadline.expires_after(drain);
     s->deadline.async_wait([&d](const boost::system::error_code&) {

@@ -12,6 +12,13 @@
 // sequence numbers back to frames lives with that connection only, so an answer can only ever be
 // matched to a frame of the same connection. next_event() additionally drops any answer whose
 // epoch is no longer the current one: no answer to a frame sent before a reconnect is delivered.
+//
+// Memory: send() allocates nothing once the link runs. The frame's bytes are copied into one of
+// 2 x max_queued_frames + 1 send slots made at construction, whose buffers keep their capacity
+// (frame_slot_bytes each; a bigger frame grows its slot once), and the I/O thread is woken by at
+// most one posted handler at a time, whose memory is a block the link owns. The I/O thread keeps
+// its queue, its frames in flight and the events in storage reserved per connection or at
+// construction; only answers (their grasps), drops and disconnects allocate there.
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -22,6 +29,7 @@
 #include "edgegrasp/link/backoff.hpp"
 #include "edgegrasp/link/tcp_info.hpp"
 #include "edgegrasp/link/tls.hpp"
+#include "edgegrasp/protocol/message_view.hpp"
 #include "edgegrasp/protocol/messages.hpp"
 
 namespace edgegrasp::link {
@@ -45,6 +53,8 @@ struct LinkOptions {
   // Frames waiting for the socket. When full the oldest waiting frame is dropped (latest frame
   // wins, as on the server): the robot never acts on a stale picture because the uplink is slow.
   std::size_t max_queued_frames = 2;
+  // Bytes reserved in each send slot at construction (a bigger frame grows its slot once).
+  std::size_t frame_slot_bytes = 64 * 1024;
 };
 
 using FrameId = std::uint64_t;  // assigned by send(), increasing over the link's lifetime
@@ -95,7 +105,9 @@ class RobotLink {
 
   // Queues a FRAME on the current connection. nullopt when there is none (connecting, backing
   // off, closed): the caller keeps its frame and tries the next one later.
-  std::optional<FrameId> send(protocol::Frame frame);
+  // The frame's bytes are copied: the caller's buffer may be reused as soon as send() returns.
+  std::optional<FrameId> send(const protocol::FrameView& frame);
+  std::optional<FrameId> send(const protocol::Frame& frame);
 
   // The next event, waiting up to `timeout`; nullopt on timeout. Answers of an earlier epoch are
   // dropped here (counted in stats().stale_answers), never returned.
