@@ -173,6 +173,7 @@ bool EdgeLoop::capture_and_send() {
   stretch(t1);
   f.encode_ms = ms(Clock::now() - t1);
   f.payload_bytes = frame_.data.size();
+  // By reference: the link copies the bytes into one of its send slots, allocating nothing.
   const auto id = link_->send(frame_);
   if (!id) return false;  // the link went down between the check and the send
   f.id = *id;
