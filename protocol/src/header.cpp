@@ -5,21 +5,16 @@
 
 #include "edgegrasp/protocol/crc32c.hpp"
 #include "edgegrasp/protocol/messages.hpp"
+#include "header_read.hpp"
 
 namespace edgegrasp::protocol {
 namespace {
 
-constexpr std::size_t kHeaderCrcOffset = 20;
+using detail::kHeaderCrcOffset;
 
 template <typename T>
 void store(std::span<std::uint8_t, kHeaderSize> out, std::size_t at, T v) {
   std::memcpy(out.data() + at, &v, sizeof(T));
-}
-template <typename T>
-T load(std::span<const std::uint8_t, kHeaderSize> in, std::size_t at) {
-  T v{};
-  std::memcpy(&v, in.data() + at, sizeof(T));
-  return v;
 }
 
 }  // namespace
@@ -37,23 +32,7 @@ void write_header(const Header& h, std::span<std::uint8_t, kHeaderSize> out) {
 
 ErrorCode read_header(std::span<const std::uint8_t, kHeaderSize> in, std::uint32_t max_payload,
                       Header& out) {
-  if (!std::equal(kMagic.begin(), kMagic.end(), in.begin())) return ErrorCode::kBadMagic;
-  if (in[4] != kFramingVersion) return ErrorCode::kUnsupportedVersion;
-  if (crc32c(in.first(kHeaderCrcOffset)) != load<std::uint32_t>(in, kHeaderCrcOffset)) {
-    return ErrorCode::kBadHeaderCrc;
-  }
-  out.type = in[5];
-  out.flags = load<std::uint16_t>(in, 6);
-  out.seq = load<std::uint32_t>(in, 8);
-  out.payload_length = load<std::uint32_t>(in, 12);
-  out.payload_crc = load<std::uint32_t>(in, 16);
-  if (out.type < static_cast<std::uint8_t>(MessageType::kHello) ||
-      out.type > static_cast<std::uint8_t>(MessageType::kBye)) {
-    return ErrorCode::kBadType;
-  }
-  if (out.flags != 0) return ErrorCode::kBadFlags;
-  if (out.payload_length > max_payload) return ErrorCode::kTooLarge;
-  return ErrorCode::kOk;
+  return detail::read_header_inline(in, max_payload, out);
 }
 
 }  // namespace edgegrasp::protocol

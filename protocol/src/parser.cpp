@@ -3,7 +3,8 @@
 #include <algorithm>
 
 #include "edgegrasp/protocol/crc32c.hpp"
-#include "edgegrasp/protocol/payload.hpp"
+#include "header_read.hpp"
+#include "payload_read.hpp"
 
 namespace edgegrasp::protocol {
 
@@ -28,9 +29,10 @@ ParseEvent Parser::finish(std::span<const std::uint8_t> payload, std::uint32_t p
     return fail(ErrorCode::kBadPayloadCrc, "payload CRC-32C mismatch");
   }
   message_.seq = header_.seq;
-  auto check =
-      read_payload(static_cast<MessageType>(header_.type), payload, message_.message, grasps_);
-  if (!check) return fail(check.code, std::move(check.detail));
+  // The reason is a string literal: the success path builds no string.
+  const detail::Check check = detail::read_payload_in_place(static_cast<MessageType>(header_.type),
+                                                            payload, message_.message, grasps_);
+  if (!check) return fail(check.code, check.reason);
   return {ParseEvent::Kind::kMessage, ErrorCode::kOk, {}};
 }
 
@@ -50,14 +52,14 @@ ParseEvent Parser::next(std::span<const std::uint8_t>& in) {
         in = in.subspan(take);
         if (header_fill_ < kHeaderSize) break;
       }
-      const ErrorCode code = read_header(header_in, limits_.max_payload, header_);
+      const ErrorCode code = detail::read_header_inline(header_in, limits_.max_payload, header_);
       if (code != ErrorCode::kOk) return fail(code, std::string(to_string(code)));
       state_ = State::kPayload;
       // Whole payload already in `in` and nothing buffered: parse in place, no copy.
       if (in.size() >= header_.payload_length) {
         const auto payload = in.first(header_.payload_length);
         in = in.subspan(header_.payload_length);
-        return finish(payload, crc32c(payload));
+        return finish(payload, crc32c(payload, 0));
       }
       // The previous message may view payload_; it is reused only from here on.
       if (payload_capacity_ < header_.payload_length) {

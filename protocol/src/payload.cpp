@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 #include <string_view>
@@ -9,18 +10,26 @@
 
 #include "byte_io.hpp"
 #include "edgegrasp/protocol/limits.hpp"
+#include "payload_read.hpp"
 
 namespace edgegrasp::protocol {
 namespace {
 
+using detail::Check;
 using detail::Reader;
 using detail::Writer;
 
 constexpr std::size_t kGraspBytes = 44;       // SPEC.md §5.4
 constexpr std::size_t kFrameFieldBytes = 32;  // SPEC.md §5.3, up to data_length included
 
-FieldCheck bad(std::string detail) {
-  return {ErrorCode::kBadField, std::move(detail)};
+// The checks' reasons are string literals: nothing is built or allocated unless one fails, and
+// then only once, at the public boundary (FieldCheck's string).
+Check bad(const char* reason) {
+  return {ErrorCode::kBadField, reason};
+}
+
+FieldCheck to_field_check(Check c) {
+  return {c.code, c.reason != nullptr ? std::string(c.reason) : std::string()};
 }
 
 bool valid_device_id(std::string_view id) {
@@ -38,7 +47,7 @@ bool finite(float v) {
 constexpr std::uint32_t kKnownSchemes =
     scheme_bit(Scheme::kLatent) | scheme_bit(Scheme::kJpeg) | scheme_bit(Scheme::kRaw);
 
-FieldCheck check(const HelloView& m) {
+Check check(const HelloView& m) {
   if (m.version_min == 0 || m.version_min > m.version_max) return bad("hello.version range");
   if (!valid_device_id(m.device_id)) return bad("hello.device_id: 1..64 of [A-Za-z0-9._-]");
   if (m.schemes == 0 || (m.schemes & ~kKnownSchemes) != 0) return bad("hello.schemes");
@@ -53,7 +62,7 @@ FieldCheck check(const HelloView& m) {
   return {};
 }
 
-FieldCheck check(const HelloAckView& m) {
+Check check(const HelloAckView& m) {
   if (!is_known(static_cast<std::uint16_t>(m.status))) return bad("hello_ack.status");
   const bool accepted = m.status == ErrorCode::kOk;
   if (accepted && m.version == 0) return bad("hello_ack.version");
@@ -63,7 +72,7 @@ FieldCheck check(const HelloAckView& m) {
   return {};
 }
 
-FieldCheck check(const FrameView& m) {
+Check check(const FrameView& m) {
   const auto dims_ok = [](std::uint16_t v) { return v >= 1 && v <= kMaxTensorDim; };
   if (!dims_ok(m.channels) || !dims_ok(m.height) || !dims_ok(m.width)) return bad("frame.shape");
   if (!dims_ok(m.image_height) || !dims_ok(m.image_width)) return bad("frame.image size");
@@ -91,7 +100,7 @@ FieldCheck check(const FrameView& m) {
   return bad("frame.scheme");
 }
 
-FieldCheck check(const Grasp& g) {
+Check check(const Grasp& g) {
   constexpr float kHalfPi = std::numbers::pi_v<float> / 2.0f;
   for (float v : {g.cx, g.cy, g.width, g.height, g.angle, g.score, g.object.x0, g.object.y0,
                   g.object.x1, g.object.y1}) {
@@ -104,7 +113,7 @@ FieldCheck check(const Grasp& g) {
   return {};
 }
 
-FieldCheck check(const GraspsView& m) {
+Check check(const GraspsView& m) {
   if (m.grasps.size() > kMaxGrasps) return bad("grasps.count above 1024");
   for (const auto& g : m.grasps) {
     if (auto c = check(g); !c) return c;
@@ -112,14 +121,14 @@ FieldCheck check(const GraspsView& m) {
   return {};
 }
 
-FieldCheck check(const Ping&) {
+Check check(const Ping&) {
   return {};
 }
-FieldCheck check(const Pong&) {
+Check check(const Pong&) {
   return {};
 }
 
-FieldCheck check(const ErrorView& m) {
+Check check(const ErrorView& m) {
   if (!is_known(static_cast<std::uint16_t>(m.code)) || m.code == ErrorCode::kOk) {
     return bad("error.code");
   }
@@ -127,7 +136,7 @@ FieldCheck check(const ErrorView& m) {
   return {};
 }
 
-FieldCheck check(const Bye& m) {
+Check check(const Bye& m) {
   if (!is_known(static_cast<std::uint16_t>(m.reason))) return bad("bye.reason");
   return {};
 }
@@ -308,23 +317,76 @@ bool get_fields(Reader& r, T& m, std::vector<Grasp>& grasps) {
   }
 }
 
+// What a payload that does not decode is refused with, per message type (index = type - 1):
+// to_string(type) followed by the failing step.
+struct ReadReasons {
+  const char* too_short;
+  const char* reserved_or_size;
+  const char* trailing;
+};
+#define EDGEGRASP_READ_REASONS(name) \
+  { name ": payload too short", name ": reserved or size", name ": trailing bytes" }
+constexpr ReadReasons kReadReasons[] = {
+    EDGEGRASP_READ_REASONS("HELLO"), EDGEGRASP_READ_REASONS("HELLO_ACK"),
+    EDGEGRASP_READ_REASONS("FRAME"), EDGEGRASP_READ_REASONS("GRASPS"),
+    EDGEGRASP_READ_REASONS("PING"),  EDGEGRASP_READ_REASONS("PONG"),
+    EDGEGRASP_READ_REASONS("ERROR"), EDGEGRASP_READ_REASONS("BYE"),
+};
+#undef EDGEGRASP_READ_REASONS
+
 // `type` is T's message type (read_payload's switch pairs them); it names the message in errors.
 template <typename T>
-FieldCheck read_as(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
-                   std::vector<Grasp>& grasps) {
+Check read_as(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
+              std::vector<Grasp>& grasps) {
   Reader r(payload);
   T& m = out.emplace<T>();  // read straight into the result (on failure the parser clears it)
   const bool fields_ok = get_fields(r, m, grasps);
-  if (!r.ok()) return bad(std::string(to_string(type)) + ": payload too short");
-  if (!fields_ok) return bad(std::string(to_string(type)) + ": reserved or size");
-  if (!r.done()) return bad(std::string(to_string(type)) + ": trailing bytes");
+  const ReadReasons& why = kReadReasons[static_cast<std::size_t>(type) - 1];
+  if (!r.ok()) return bad(why.too_short);
+  if (!fields_ok) return bad(why.reserved_or_size);
+  if (!r.done()) return bad(why.trailing);
+  return check(m);
+}
+
+// FRAME, the one message per camera frame, read without the Reader's per-field bounds checks
+// once its 32 fixed bytes are known to be there: the same fields, results and reasons as
+// read_as<FrameView> (which takes a payload shorter than that).
+template <typename T>
+T load(const std::uint8_t* p) {
+  T v{};
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+Check read_frame(std::span<const std::uint8_t> payload, MessageView& out,
+                 std::vector<Grasp>& grasps) {
+  if (payload.size() < kFrameFieldBytes) {
+    return read_as<FrameView>(MessageType::kFrame, payload, out, grasps);
+  }
+  FrameView& m = out.emplace<FrameView>();
+  const std::uint8_t* p = payload.data();
+  m.capture_us = load<std::uint64_t>(p);
+  m.scheme = static_cast<Scheme>(p[8]);
+  const bool reserved_ok = p[9] == 0;
+  m.channels = load<std::uint16_t>(p + 10);
+  m.height = load<std::uint16_t>(p + 12);
+  m.width = load<std::uint16_t>(p + 14);
+  m.image_height = load<std::uint16_t>(p + 16);
+  m.image_width = load<std::uint16_t>(p + 18);
+  m.scale = load<float>(p + 20);
+  m.zero_point = load<std::int32_t>(p + 24);
+  const auto n = load<std::uint32_t>(p + 28);
+  const auto& why = kReadReasons[static_cast<std::size_t>(MessageType::kFrame) - 1];
+  if (n != payload.size() - kFrameFieldBytes) return bad(why.reserved_or_size);
+  m.data = payload.subspan(kFrameFieldBytes);
+  if (!reserved_ok) return bad(why.reserved_or_size);
   return check(m);
 }
 
 }  // namespace
 
 FieldCheck validate(const MessageView& m) {
-  return std::visit([](const auto& v) { return check(v); }, m);
+  return to_field_check(std::visit([](const auto& v) { return check(v); }, m));
 }
 
 FieldCheck validate(const Message& m) {
@@ -348,15 +410,17 @@ void write_payload(const Message& m, std::vector<std::uint8_t>& out) {
   write_payload(v, std::span<std::uint8_t>(out).subspan(start));
 }
 
-FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
-                        std::vector<Grasp>& grasps) {
+namespace detail {
+
+Check read_payload_in_place(MessageType type, std::span<const std::uint8_t> payload,
+                            MessageView& out, std::vector<Grasp>& grasps) {
   switch (type) {
     case MessageType::kHello:
       return read_as<HelloView>(type, payload, out, grasps);
     case MessageType::kHelloAck:
       return read_as<HelloAckView>(type, payload, out, grasps);
     case MessageType::kFrame:
-      return read_as<FrameView>(type, payload, out, grasps);
+      return read_frame(payload, out, grasps);
     case MessageType::kGrasps:
       return read_as<GraspsView>(type, payload, out, grasps);
     case MessageType::kPing:
@@ -369,6 +433,13 @@ FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload,
       return read_as<Bye>(type, payload, out, grasps);
   }
   return {ErrorCode::kBadType, "unknown message type"};
+}
+
+}  // namespace detail
+
+FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, MessageView& out,
+                        std::vector<Grasp>& grasps) {
+  return to_field_check(detail::read_payload_in_place(type, payload, out, grasps));
 }
 
 FieldCheck read_payload(MessageType type, std::span<const std::uint8_t> payload, Message& out) {
