@@ -22,7 +22,7 @@ ParseEvent Parser::fail(ErrorCode code, std::string detail) {
   return {ParseEvent::Kind::kError, code, std::move(detail)};
 }
 
-ParseEvent Parser::finish(std::span<const std::uint8_t> payload, std::uint32_t payload_crc) {
+inline ParseEvent Parser::finish(std::span<const std::uint8_t> payload, std::uint32_t payload_crc) {
   state_ = State::kHeader;
   header_fill_ = 0;
   if (payload_crc != header_.payload_crc) {

@@ -72,7 +72,7 @@ Check check(const HelloAckView& m) {
   return {};
 }
 
-Check check(const FrameView& m) {
+inline Check check(const FrameView& m) {
   const auto dims_ok = [](std::uint16_t v) { return v >= 1 && v <= kMaxTensorDim; };
   if (!dims_ok(m.channels) || !dims_ok(m.height) || !dims_ok(m.width)) return bad("frame.shape");
   if (!dims_ok(m.image_height) || !dims_ok(m.image_width)) return bad("frame.image size");
