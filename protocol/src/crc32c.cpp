@@ -4,6 +4,8 @@
 #include <array>
 #include <cstring>
 
+#include "crc32c_header.hpp"
+
 #if defined(__x86_64__)
 #include <immintrin.h>
 #elif defined(__aarch64__)
@@ -467,6 +469,20 @@ std::uint32_t copy_then_update(std::uint32_t crc, const std::uint8_t* src, std::
 const CopyFn kCopyFn = &copy_then_update;
 #endif
 
+// The frame header's 20 CRC'd bytes: straight-line CRC instructions where the CPU has them,
+// without the length dispatch of kUpdate (a 20-byte input always takes update_hw there).
+#if defined(__x86_64__)
+__attribute__((target("sse4.2"))) std::uint32_t update_header_hw(std::uint32_t crc,
+                                                                 const std::uint8_t* p) {
+  return update_hw(crc, p, detail::kCrcHeaderBytes);
+}
+std::uint32_t update_header_portable(std::uint32_t crc, const std::uint8_t* p) {
+  return update_portable(crc, p, detail::kCrcHeaderBytes);
+}
+using HeaderFn = std::uint32_t (*)(std::uint32_t, const std::uint8_t*);
+const HeaderFn kUpdateHeader = has_hw() ? &update_header_hw : &update_header_portable;
+#endif
+
 const PathEntry* find_path(Crc32cPath path) {
   for (const auto& e : kPaths) {
     if (e.path == path && e.available) return &e;
@@ -488,6 +504,18 @@ std::uint32_t crc32c_copy(std::span<const std::uint8_t> src, std::uint8_t* dst,
 std::uint32_t crc32c(std::span<const std::uint8_t> data) {
   return crc32c(data, 0);
 }
+
+namespace detail {
+
+std::uint32_t crc32c_header(std::span<const std::uint8_t, kCrcHeaderBytes> bytes) {
+#if defined(__x86_64__)
+  return ~kUpdateHeader(~0u, bytes.data());
+#else
+  return ~kUpdate(~0u, bytes.data(), bytes.size());
+#endif
+}
+
+}  // namespace detail
 
 bool crc32c_available(Crc32cPath path) {
   return find_path(path) != nullptr;

@@ -7,14 +7,14 @@
 #include <cstring>
 #include <span>
 
-#include "edgegrasp/protocol/crc32c.hpp"
+#include "crc32c_header.hpp"
 #include "edgegrasp/protocol/error_code.hpp"
 #include "edgegrasp/protocol/header.hpp"
 #include "edgegrasp/protocol/messages.hpp"
 
 namespace edgegrasp::protocol::detail {
 
-inline constexpr std::size_t kHeaderCrcOffset = 20;
+inline constexpr std::size_t kHeaderCrcOffset = kCrcHeaderBytes;
 
 template <typename T>
 T load_header_field(std::span<const std::uint8_t, kHeaderSize> in, std::size_t at) {
@@ -28,7 +28,7 @@ inline ErrorCode read_header_inline(std::span<const std::uint8_t, kHeaderSize> i
                                     std::uint32_t max_payload, Header& out) {
   if (!std::equal(kMagic.begin(), kMagic.end(), in.begin())) return ErrorCode::kBadMagic;
   if (in[4] != kFramingVersion) return ErrorCode::kUnsupportedVersion;
-  if (crc32c(in.first(kHeaderCrcOffset), 0) !=
+  if (crc32c_header(in.first<kHeaderCrcOffset>()) !=
       load_header_field<std::uint32_t>(in, kHeaderCrcOffset)) {
     return ErrorCode::kBadHeaderCrc;
   }
