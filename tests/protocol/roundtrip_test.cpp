@@ -146,6 +146,30 @@ TEST(ProtocolValidate, ReceiverRejectsBadFieldsInsideValidFrames) {
   EXPECT_EQ(ep::read_payload(ep::MessageType::kPing, payload, out).code, ep::ErrorCode::kBadField);
 }
 
+// Given a payload of each type that is empty (too short) or a valid one with a byte appended
+// (trailing), when read, then the reason names the message type and the failing step, e.g.
+// "FRAME: payload too short" (the parser passes it on as ParseEvent::detail).
+TEST(ProtocolValidate, UndecodablePayload_ReasonNamesTheTypeAndTheStep) {
+  std::set<ep::MessageType> seen;
+  for (const auto& [stem, e] : ep::testing::golden_messages()) {
+    const auto type = ep::type_of(e.message);
+    seen.insert(type);
+    const std::string name(ep::to_string(type));
+    ep::Message out;
+    const auto short_check = ep::read_payload(type, {}, out);  // every payload has >= 2 bytes
+    EXPECT_EQ(short_check.code, ep::ErrorCode::kBadField) << stem;
+    EXPECT_EQ(short_check.detail, name + ": payload too short");
+    std::vector<std::uint8_t> payload;
+    ep::write_payload(e.message, payload);
+    payload.push_back(0);
+    const auto trailing = ep::read_payload(type, payload, out);
+    EXPECT_EQ(trailing.code, ep::ErrorCode::kBadField) << stem;
+    const bool sized = type == ep::MessageType::kFrame || type == ep::MessageType::kGrasps;
+    EXPECT_EQ(trailing.detail, name + (sized ? ": reserved or size" : ": trailing bytes"));
+  }
+  EXPECT_EQ(seen.size(), 8u);  // every v1 message type
+}
+
 TEST(ProtocolErrorCode, NamesAreStableAndDistinct) {
   std::set<std::string_view> names;
   for (std::uint16_t c = 0; c <= 16; ++c) {
