@@ -10,13 +10,13 @@
 #include <string>
 #include <vector>
 
+#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/hyperprior.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/entropy/rans_decoder.hpp"
 #include "edgegrasp/entropy/rans_indexed.hpp"
-#include "../golden_files.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {

@@ -8,14 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "../golden_files.hpp"
+#include "../kernels/random_conv.hpp"
 #include "edgegrasp/edge_fw/kernels/add.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
 #include "edgegrasp/edge_fw/kernels/reference/add.hpp"
 #include "edgegrasp/edge_fw/kernels/reference/conv2d.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
-#include "../golden_files.hpp"
-#include "../kernels/random_conv.hpp"
 
 namespace edgegrasp::edge_fw::kernels {
 namespace {
