@@ -83,6 +83,15 @@ def compact_optimizer_state(state: dict) -> dict:
     return out
 
 
+def write_history(path: pathlib.Path, history: list[dict]) -> None:
+    """The run's whole evaluation history (the checkpoint's), replacing the file: a run started
+    afresh beside an old history.jsonl (e.g. one committed without its last.pt) rewrites it
+    instead of appending a second copy of the same steps."""
+    tmp = path.with_suffix(".tmp")
+    tmp.write_text("".join(json.dumps(row) + "\n" for row in history))
+    tmp.replace(path)
+
+
 def save_checkpoint(path: pathlib.Path, model, opt, step, train_seconds, history):
     tmp = path.with_suffix(".tmp")
     opt_state = opt if isinstance(opt, dict) else compact_optimizer_state(opt.state_dict())
@@ -214,8 +223,7 @@ def main(argv=None):
                 r = evaluate(model, ds, limit=args.eval_images)
                 row[name] = r
             history.append(row)
-            with open(args.out / "history.jsonl", "a") as f:
-                f.write(json.dumps(row) + "\n")
+            write_history(args.out / "history.jsonl", history)
             print("eval " + json.dumps(row), flush=True)
             save_checkpoint(last, model, opt, step, train_seconds, history)
             if args.keep_evals:

@@ -61,3 +61,17 @@ def test_a_run_can_be_narrowed_to_one_step(tmp_path):
     assert lines[2:] == ["| shipped | 2000 | 33.3 | 50.0 % | 70.0 % | 60.00 % |"]
     with pytest.raises(ValueError, match="no evaluation at step 1500"):
         capacity.table([("shipped", pathlib.Path(f"{run}@1500"))])
+
+
+def test_train_rewrites_the_history_instead_of_appending_to_an_old_one(tmp_path):
+    # A run started afresh beside a committed history.jsonl (no last.pt) must not list the
+    # same steps twice, or the capacity table would show each width twice.
+    from training.detector import train
+
+    path = tmp_path / "history.jsonl"
+    path.write_text(json.dumps(_row(1000, 0.1, 0.1)) + "\n" + json.dumps(_row(2000, 0.2, 0.2)) + "\n")
+    train.write_history(path, [_row(1000, 0.4, 0.6)])
+    rows = capacity.history(tmp_path)
+    assert [r["step"] for r in rows] == [1000]
+    assert rows[0]["render:x/render/val"]["image_top1"] == 0.4
+    assert not (tmp_path / "history.tmp").exists()
