@@ -30,20 +30,21 @@ void count() {
 }  // namespace
 
 // Every form of operator new funnels through these (the sized/array/nothrow forms default to
-// them; the aligned forms are replaced too). The deletes are not inlined: GCC at -O3 would see
-// free() on a pointer from new in the callers inlined here (-Wmismatched-new-delete).
-void* operator new(std::size_t n) {
+// them; the aligned forms are replaced too). None of them is inlined: GCC 12 at -O3 would
+// otherwise see a malloc()'ed pointer reach the sized operator delete in the callers it inlines
+// them into and warn (-Wmismatched-new-delete), as the armhf build did.
+[[gnu::noinline]] void* operator new(std::size_t n) {
   count();
   if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
   throw std::bad_alloc();
 }
-void* operator new(std::size_t n, std::align_val_t a) {
+[[gnu::noinline]] void* operator new(std::size_t n, std::align_val_t a) {
   count();
   const auto al = static_cast<std::size_t>(a);
   if (void* p = std::aligned_alloc(al, (n + al - 1) / al * al)) return p;
   throw std::bad_alloc();
 }
-void* operator new[](std::size_t n, std::align_val_t a) {
+[[gnu::noinline]] void* operator new[](std::size_t n, std::align_val_t a) {
   return operator new(n, a);
 }
 [[gnu::noinline]] void operator delete(void* p) noexcept {
