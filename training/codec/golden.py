@@ -125,15 +125,17 @@ def build(model_bytes: bytes, images: dict[str, np.ndarray]) -> dict[str, bytes]
     return files
 
 
-def load_crops() -> dict[str, np.ndarray]:
+def load_crops(crops=None) -> dict[str, np.ndarray]:
+    """The golden images: (name, photo, top, left, h, w) rows (default: this module's CROPS)
+    cut from the packaged photos."""
     from .photos import TEST, TRAIN, load_rgb
 
     folders = {name: folder for folder, name in TRAIN + TEST}
     out = {}
-    for name, photo, top, left, h, w in CROPS:
+    for name, photo, top, left, h, w in (CROPS if crops is None else crops):
         rgb = load_rgb(os.path.join(folders[photo], photo))
         out[name] = np.ascontiguousarray(rgb[top:top + h, left:left + w])
-        assert out[name].shape == (h, w, 3)
+        assert out[name].shape == (h, w, 3), (name, out[name].shape)
     return out
 
 

@@ -28,7 +28,7 @@ import sys
 
 import numpy as np
 
-from . import int_reference, rans
+from . import golden, int_reference, rans
 from .entropy_tables import tables_from_latents
 from .golden_indexed import DEFAULT_OUT as INDEXED_DIR
 from .golden_indexed import tables_bytes
@@ -158,15 +158,7 @@ def build(images: dict[str, np.ndarray]) -> dict[str, bytes]:
 
 
 def load_crops() -> dict[str, np.ndarray]:
-    from .photos import TEST, TRAIN, load_rgb
-
-    folders = {name: folder for folder, name in TRAIN + TEST}
-    out = {}
-    for name, photo, top, left, h, w in CROPS:
-        rgb = load_rgb(os.path.join(folders[photo], photo))
-        out[name] = np.ascontiguousarray(rgb[top:top + h, left:left + w])
-        assert out[name].shape == (h, w, 3), (name, out[name].shape)
-    return out
+    return golden.load_crops(CROPS)
 
 
 def main(argv: list[str] | None = None) -> int:
