@@ -19,6 +19,7 @@ using namespace std::chrono_literals;
 namespace {
 
 using edgegrasp::link::test::TinyServer;
+using edgegrasp::link::test::wait_for;
 
 ep::Frame raw_frame() {
   ep::Frame f;
@@ -41,17 +42,6 @@ el::LinkOptions options(std::uint16_t port) {
   o.backoff = {20ms, 200ms, 2.0};
   o.jitter_seed = 1;
   return o;
-}
-
-// Waits for an event of `kind`, skipping others; nullopt after `limit`.
-std::optional<el::LinkEvent> wait_for(el::RobotLink& link, el::LinkEvent::Kind kind,
-                                      std::chrono::milliseconds limit = 3000ms) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < until) {
-    auto e = link.next_event(50ms);
-    if (e && e->kind == kind) return e;
-  }
-  return std::nullopt;
 }
 
 }  // namespace

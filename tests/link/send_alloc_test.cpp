@@ -70,6 +70,7 @@ namespace el = edgegrasp::link;
 namespace ep = edgegrasp::protocol;
 using namespace std::chrono_literals;
 using edgegrasp::link::test::TinyServer;
+using edgegrasp::link::test::wait_for;
 
 namespace {
 
@@ -94,16 +95,6 @@ ep::FrameView raw_view(const std::vector<std::uint8_t>& bytes, std::uint16_t h, 
   f.scale = 1.0f / 255.0f;
   f.data = bytes;
   return f;
-}
-
-std::optional<el::LinkEvent> wait_for(el::RobotLink& link, el::LinkEvent::Kind kind,
-                                      std::chrono::milliseconds limit = 3000ms) {
-  const auto until = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < until) {
-    auto e = link.next_event(50ms);
-    if (e && e->kind == kind) return e;
-  }
-  return std::nullopt;
 }
 
 // send() with this thread's allocations counted.

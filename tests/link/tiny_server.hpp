@@ -7,12 +7,15 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
+#include "edgegrasp/link/robot_link.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/parser.hpp"
 
@@ -156,5 +159,17 @@ class TinyServer {
   std::mutex mutex_;
   std::vector<std::uint32_t> seqs_;
 };
+
+// Waits for an event of `kind` from `link`, skipping others; nullopt after `limit`.
+inline std::optional<LinkEvent> wait_for(
+    RobotLink& link, LinkEvent::Kind kind,
+    std::chrono::milliseconds limit = std::chrono::seconds(3)) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < until) {
+    auto e = link.next_event(std::chrono::milliseconds(50));
+    if (e && e->kind == kind) return e;
+  }
+  return std::nullopt;
+}
 
 }  // namespace edgegrasp::link::test
