@@ -22,6 +22,8 @@ PACKAGES=(
   libopenblas0-openmp libtcmalloc-minimal4
   # photo textures of the rendered grasp scenes' leave-out set (training/render/sources.py)
   mypaint-data-extras
+  # codec v2: wider training photos (ukui) and its unseen evaluation photos (lomiri; training/codec/photos.py)
+  ukui-wallpapers lomiri-wallpapers-16.04 lomiri-wallpapers-20.04
   # hardware-in-loop VM (vcan) and metrics checks
   qemu-system-x86 qemu-system-arm busybox-static can-utils prometheus xz-utils cpio
   # scale-out: the balancer of the failover test (deploy/haproxy)

@@ -9,9 +9,10 @@ loss = bpp(y | ẑ) + bpp(ẑ) + λ(Δ)·D + w·adv, D = (1 − MS-SSIM on RGB) 
 chroma planes (Cb, Cr of BT.601): the chroma term is what v1 lacked (grey skies came back tinted).
 As in v1, one network serves every operating point: each step draws Δ from --deltas.
 
-Data: v1's training photos (photos.TRAIN), synthetic grasp scenes, and the rendered training views
+Data: v1's training photos (photos.TRAIN) and the wider set (photos.WIDER, ukui-wallpapers, since
+step 18300), synthetic grasp scenes, and the rendered training views
 of training/render (complete views only) when they exist: the images a robot sends. v1's held-out
-photos (photos.TEST) are never trained on. --init starts the encoder and decoder from a v1
+photos (photos.TEST) and the unseen evaluation set (photos.UNSEEN) are never trained on. --init starts the encoder and decoder from a v1
 checkpoint (the hyper networks start fresh); --resume continues this run's own checkpoint.
 """
 
@@ -109,7 +110,7 @@ def main(argv=None) -> int:
     ckpt_path = os.path.join(args.ckpt_dir, "latest.pt")
     log_path = os.path.join(args.ckpt_dir, "train_log.csv")
 
-    photos = [im for _, im in load_split("train")]
+    photos = [im for _, im in load_split("train") + load_split("wider")]
     images = photos + [im for _, im in load_scenes("train", args.scenes)] + rendered_views(args.renders)
     codec, disc = H.HyperCodec(), M.Discriminator()
     hyper = [p for n, p in codec.named_parameters() if n.split(".")[0] in ("h_a", "h_s", "z_rate")]
