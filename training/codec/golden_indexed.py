@@ -14,27 +14,17 @@ from __future__ import annotations
 
 import argparse
 import os
-import struct
 
 import numpy as np
 
 from . import rans
+from .bundle import tables_bytes
 from .hyperprior import SCALE_LEVELS, scale_table, scale_tables
-from .model_file import EntropyTable
 
 COUNT = 4096
 SEED = 16
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEFAULT_OUT = os.path.join(ROOT, "tests", "data", "entropy", "indexed")
-
-
-def tables_bytes(tables: list[EntropyTable]) -> bytes:
-    """The tables as consecutive ENTR records (the layout model_file.write_model uses)."""
-    out = bytearray()
-    for t in tables:
-        f = np.asarray(t.freqs, dtype="<u2").tobytes()
-        out += struct.pack("<iI", t.min_value, t.n) + f + bytes(-len(f) % 4)
-    return bytes(out)
 
 
 def vectors() -> dict[str, bytes]:
