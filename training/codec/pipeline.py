@@ -18,7 +18,12 @@ def encode(model: ModelFile, rgb: np.ndarray) -> tuple[bytes, tuple[int, int]]:
 def decode(model: ModelFile, decoder, stream: bytes, latent_hw: tuple[int, int],
            out_hw: tuple[int, int]) -> np.ndarray:
     """Bitstream → uint8 RGB of out_hw, with a decoder taking FORMAT.md section 2's I/O."""
-    latent = rans.decode(stream, latent_hw, model.tables)
+    return reconstruct(decoder, rans.decode(stream, latent_hw, model.tables), out_hw)
+
+
+def reconstruct(decoder, latent: np.ndarray, out_hw: tuple[int, int]) -> np.ndarray:
+    """int8 latent [h, w, C] → uint8 RGB of out_hw through a decoder of FORMAT.md section 2's I/O
+    (float32 NCHW symbols in, RGB in [0, 1] out, cropped to out_hw)."""
     q = torch.tensor(latent, dtype=torch.float32).permute(2, 0, 1)[None].contiguous()
     with torch.no_grad():
         x = decoder(q)

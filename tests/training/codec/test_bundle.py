@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import ROOT
+from conftest import CODEC_V2, golden_v2_bundle
 from training.codec import bundle as B
 from training.codec import hyperprior as H
 from training.codec.int8_export import hyper_decoder_to_model, hyper_encoder_to_model
@@ -15,18 +15,12 @@ from training.codec.entropy_tables import freqs_from_counts
 from training.codec.model_file import EntropyTable, read_model, write_model
 from training.common.crc32c import crc32c
 
-DATA = os.path.join(ROOT, "tests", "data", "codec_v2")
+DATA = CODEC_V2
 
 
 @pytest.fixture(scope="module")
 def bundle():
-    """v1's random golden encoder, the golden h_a and h_s, and the 64 scale tables."""
-    def load(path):
-        with open(path, "rb") as f:
-            return read_model(f.read())
-    return B.Bundle(load(os.path.join(ROOT, "models", "golden", "random_model.egm")),
-                    load(os.path.join(DATA, "hyper_encoder.egm")),
-                    load(os.path.join(DATA, "hyper_decoder.egm")), H.scale_tables())
+    return golden_v2_bundle()
 
 
 @pytest.fixture(scope="module")
