@@ -9,6 +9,9 @@ image (uint8) → y, the int8 latent of the v1 random golden model (models/golde
 → scale index k = (v + 128) >> 2 → bitstreams: ẑ with its factorized per-channel tables (the
 hyper-encoder file's ENTR, v1's coder) and y with the 64 Laplace scale tables indexed by k
 (rans.encode_indexed; the tables are tests/data/entropy/indexed/tables.bin).
+The whole path as the edge sends it: `bundle.egc` (FORMAT.md section 5: the encoder, h_a, h_s and
+the scale tables in one file) and per crop `<name>.frame.bin`, pipeline_v2.encode's FRAME LATENT
+data (the 8-byte v2 header, the ẑ stream, the y stream).
 
 h_a and h_s are hyperprior.HyperEncoder/HyperDecoder with seeded random weights (both last convs
 re-drawn wider, so ẑ spans several integers and k most of the table), their activation ranges calibrated on y of
@@ -24,11 +27,13 @@ import argparse
 import hashlib
 import json
 import os
+import struct
 import sys
 
 import numpy as np
 
-from . import golden, int_reference, rans
+from . import golden, int_reference, pipeline_v2, rans
+from .bundle import Bundle, write_bundle
 from .entropy_tables import tables_from_latents
 from .golden_indexed import DEFAULT_OUT as INDEXED_DIR
 from .golden_indexed import tables_bytes
@@ -113,10 +118,16 @@ def _escapes(values: np.ndarray, tables, index: np.ndarray) -> int:
 
 def build(images: dict[str, np.ndarray]) -> dict[str, bytes]:
     """Every golden file, name → bytes."""
-    encoder = read_model(open(ENCODER, "rb").read())
+    with open(ENCODER, "rb") as f:
+        encoder_bytes = f.read()
+    encoder = read_model(encoder_bytes)
     ha, hs = hyper_models(encoder)
     files = {"hyper_encoder.egm": write_model(ha), "hyper_decoder.egm": write_model(hs)}
     tables = scale_tables()
+    # The whole v2 codec of these vectors as one bundle (FORMAT.md section 5).
+    bundle = Bundle(encoder, ha, hs, tables)
+    files["bundle.egc"] = write_bundle(bundle)
+    assert files["bundle.egc"][64:64 + len(encoder_bytes)] == encoder_bytes
     vectors = []
     for name, rgb in images.items():
         y = int_reference.run_encoder(encoder, rgb)
@@ -128,8 +139,14 @@ def build(images: dict[str, np.ndarray]) -> dict[str, bytes]:
         y_stream = rans.encode_indexed(y.reshape(-1), k.reshape(-1), tables)
         assert np.array_equal(rans.decode(z_stream, z.shape[:2], ha.tables), z)
         assert np.array_equal(rans.decode_indexed(y_stream, k.reshape(-1), tables), y.reshape(-1))
+        # The FRAME LATENT data of the v2 bitstream: the 8-byte header, then both streams.
+        frame, hw = pipeline_v2.encode(bundle, rgb)
+        assert hw == y.shape[:2] and frame == struct.pack("<B3xI", 2, len(z_stream)) + \
+            z_stream + y_stream
+        assert np.array_equal(pipeline_v2.decode_symbols(bundle, frame, hw), y)
         blobs = {"rgb": rgb.tobytes(), "y.i8": y.tobytes(), "z.i8": z.tobytes(),
-                 "v.i8": v.tobytes(), "k.u8": k.tobytes(), "z.rans": z_stream, "y.rans": y_stream}
+                 "v.i8": v.tobytes(), "k.u8": k.tobytes(), "z.rans": z_stream, "y.rans": y_stream,
+                 "frame.bin": frame}
         for suffix, b in blobs.items():
             files[f"{name}.{suffix}"] = b
         entry = {"name": name, "height": rgb.shape[0], "width": rgb.shape[1],
@@ -152,6 +169,8 @@ def build(images: dict[str, np.ndarray]) -> dict[str, bytes]:
                 "encoder": "models/golden/random_model.egm", "encoder_id": encoder.model_id.hex(),
                 "scale_tables": "tests/data/entropy/indexed/tables.bin",
                 "scale_tables_sha256": _sha(tables_bytes(tables)), "v_step": V_STEP,
+                "bundle": {"file": "bundle.egc", "sha256": _sha(files["bundle.egc"]),
+                           "model_id": bundle.model_id.hex(), "bytes": len(files["bundle.egc"])},
                 "vectors": vectors}
     files["vectors.json"] = (json.dumps(manifest, indent=1) + "\n").encode()
     return files

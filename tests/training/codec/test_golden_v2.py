@@ -6,7 +6,8 @@ import os
 import numpy as np
 
 from conftest import ROOT
-from training.codec import golden_v2, int_reference, rans
+from training.codec import golden_v2, int_reference, pipeline_v2, rans
+from training.codec.bundle import read_bundle, write_bundle
 from training.codec.hyperprior import SCALE_LEVELS, scale_tables
 from training.codec.model_file import DepthToSpaceOp, INPUT_INT8, read_model
 
@@ -56,3 +57,28 @@ def test_files_follow_the_integer_chain():
     cropped = [v for v in manifest["vectors"] if v["y_shape_hwc"][0] % 4 or v["y_shape_hwc"][1] % 4]
     assert cropped  # one latent makes h_s crop its grid before the last conv
     assert escapes > 0  # both coders' escapes are exercised
+
+
+def test_bundle_and_frames_are_the_whole_path():
+    manifest = json.loads(_read("vectors.json"))
+    data = _read("bundle.egc")
+    b = read_bundle(data)
+    assert b.model_id.hex() == manifest["bundle"]["model_id"]
+    assert (b.encoder.model_id.hex(), b.hyper_encoder.model_id.hex(),
+            b.hyper_decoder.model_id.hex()) == (manifest["encoder_id"],
+                                                manifest["hyper_encoder_id"],
+                                                manifest["hyper_decoder_id"])
+    with open(golden_v2.ENCODER, "rb") as f:
+        encoder = f.read()
+    parts = encoder + _read("hyper_encoder.egm") + _read("hyper_decoder.egm")
+    assert data[64:64 + len(parts)] == parts
+    tables = open(os.path.join(golden_v2.INDEXED_DIR, "tables.bin"), "rb").read()
+    assert data[64 + len(parts):] == tables
+    assert write_bundle(b) == data
+    for v in manifest["vectors"]:
+        frame = _read(v["files"]["frame.bin"]["file"])
+        z, y = _read(v["files"]["z.rans"]["file"]), _read(v["files"]["y.rans"]["file"])
+        assert frame == bytes([2, 0, 0, 0]) + len(z).to_bytes(4, "little") + z + y
+        hw = tuple(v["y_shape_hwc"][:2])
+        got = pipeline_v2.decode_symbols(b, frame, hw)
+        assert got.tobytes() == _read(v["files"]["y.i8"]["file"])
