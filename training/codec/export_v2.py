@@ -13,11 +13,12 @@ Per operating point k (latent step Δ_k, the checkpoint's args.deltas unless --d
   section 2's decoder I/O), checked against the float model (TorchScript; ONNX via cv2.dnn).
 
 Two more checks per point, recorded in manifest.json: the integer path (pipeline_v2) against the
-model's fake-quant forward on held-out frames (`fake_quant_agreement`: mismatching symbols of y, of
-ẑ and of the scale index k; they differ by ±1 where section 1's double rounding — SRDHM, then the
-rounding shift — and the model's single rounding part, see AGREEMENT_NOTE), and the edge MACs counted on the exported graphs against
-hyperprior.mac_count. Figures: the held-out photos through the whole v2 path (int8 encoder, h_a,
-h_s, rANS, TorchScript decoder) at 320×240 and 210×150.
+model's fake-quant forward on held-out frames (`fake_quant_agreement`: mismatching symbols of y,
+of ẑ and of the scale index k; they differ by ±1 where section 1's double rounding — SRDHM, then
+the rounding shift — and the model's single rounding part, see AGREEMENT_NOTE), and the edge MACs
+counted on the exported graphs against hyperprior.mac_count. Figures: the held-out photos
+(photos "test") through the whole v2 path (int8 encoder, h_a, h_s, rANS, TorchScript decoder) at
+320×240 and 210×150; a point's `bytes` is the whole FRAME data (header and both streams).
 """
 
 from __future__ import annotations
@@ -103,7 +104,7 @@ def edge_macs(b: Bundle, h: int, w: int) -> dict:
 
 
 def agreement_crops(test_images: list[np.ndarray], count: int) -> list[np.ndarray]:
-    """`count` held-out frames of AGREEMENT_SIZE (the photos resized, as the edge would see them)."""
+    """`count` held-out frames of AGREEMENT_SIZE (photos resized, as the edge would see them)."""
     return [im for _, im in resized([("", im) for im in test_images[:count]], AGREEMENT_SIZE)]
 
 
@@ -111,8 +112,8 @@ AGREEMENT_NOTE = (
     "The integer path is FORMAT.md section 1's: SRDHM then a rounding shift, two roundings, where "
     "the fake-quant model rounds once; a value within 2^(shift-1) of a .5 boundary can round the "
     "other way (±1), and a changed int8 activation changes the layers after it. v1's encoder "
-    "shows the same (0.7 % of y at Δ 1.59 on a held-out frame). Decoding never depends on it: edge and server both "
-    "run the integer h_s.")
+    "shows the same (0.7 % of y at Δ 1.59 on a held-out frame). Decoding never depends on it: "
+    "edge and server both run the integer h_s.")
 
 
 @torch.no_grad()
@@ -212,8 +213,9 @@ def main(argv=None) -> int:
         figures = {name: measure(b, ts, imgs) for name, imgs in test_sets.items()}
         points.append({
             "index": k, "delta": delta, "model_id": b.model_id.hex(),
-            "bundle": os.path.basename(path), "bundle_bytes": len(data), "bundle_sha256": _sha(path),
-            "encoder_id": b.encoder.model_id.hex(), "hyper_encoder_id": b.hyper_encoder.model_id.hex(),
+            "bundle": os.path.basename(path), "bundle_bytes": len(data),
+            "bundle_sha256": _sha(path), "encoder_id": b.encoder.model_id.hex(),
+            "hyper_encoder_id": b.hyper_encoder.model_id.hex(),
             "hyper_decoder_id": b.hyper_decoder.model_id.hex(),
             "z_table_symbols": [t.n for t in b.hyper_encoder.tables],
             "decoder_torchscript": f"decoder_{k}.pt",

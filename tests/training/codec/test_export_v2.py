@@ -23,7 +23,7 @@ DELTA = 2.0
 def test_smoke_train_then_export(tmp_path):
     torch.set_num_threads(1)
     ckpt_dir = tmp_path / "ckpt"
-    # From v1's checkpoint, as the real run starts: the hyper networks' ranges then see real latents.
+    # From v1's checkpoint, as the real run starts: the hyper networks' ranges see real latents.
     assert train_v2.main(["--smoke", "--threads", "1", "--ckpt-dir", str(ckpt_dir),
                           "--init", V1_CKPT]) == 0
     out = tmp_path / "out"

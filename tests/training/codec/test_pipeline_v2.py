@@ -45,7 +45,8 @@ def frame(bundle):
 def test_streams_are_the_golden_ones(bundle):
     for v in _vectors():
         data, hw = pipeline_v2.encode(bundle, _rgb(v))
-        z_stream, y_stream = _read(v["files"]["z.rans"]["file"]), _read(v["files"]["y.rans"]["file"])
+        z_stream = _read(v["files"]["z.rans"]["file"])
+        y_stream = _read(v["files"]["y.rans"]["file"])
         assert list(hw) == v["y_shape_hwc"][:2]
         assert data[:4] == b"\x02\x00\x00\x00"
         assert struct.unpack_from("<I", data, 4)[0] == len(z_stream) == v["z_bytes"]
