@@ -3,4 +3,10 @@
 edgegrasp_add_test(edge_fw_latent_frame_test SOURCES latent_frame_test.cpp LIBS edgegrasp::edge_fw)
 # Codec v2's hyper networks (HyperEncoder, ScaleIndexer) against tests/data/codec_v2, bit for bit.
 edgegrasp_add_test(edge_fw_codec_v2_golden_test SOURCES codec_v2_golden_test.cpp
-                   LIBS edgegrasp::edge_fw)
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)
+# Codec v2's bundle (.egc): the golden parts assembled, every refusal of FORMAT.md section 5.
+edgegrasp_add_test(edge_fw_codec_bundle_test SOURCES codec_bundle_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)
+# Codec v2's latent bitstream: the header's split, LatentDecoderV2 on the golden streams.
+edgegrasp_add_test(edge_fw_latent_stream_v2_test SOURCES latent_stream_v2_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)

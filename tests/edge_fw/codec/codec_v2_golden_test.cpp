@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../golden_files.hpp"
+#include "codec_v2_files.hpp"
 #include "edgegrasp/edge_fw/codec/hyperprior.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/model/graph_runner.hpp"
@@ -25,7 +26,7 @@ using test::read_file;
 using Bytes = std::vector<std::uint8_t>;
 
 std::string data_dir() {
-  return std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/codec_v2/";
+  return test::codec_v2_dir();
 }
 
 model::ModelFile load(const std::string& path) {
@@ -67,32 +68,7 @@ entropy::CodingTables scale_tables() {
   return t;
 }
 
-struct Vector {
-  std::string name;
-  std::int32_t height = 0, width = 0;
-};
-
-// vectors.json as golden_v2.py writes it (json.dumps, indent 1): each vector's "name", "height",
-// "width"; nothing else is needed, the file names follow from the name.
-std::vector<Vector> read_vectors() {
-  const Bytes b = read_file(data_dir() + "vectors.json");
-  const std::string text(b.begin(), b.end());
-  const auto int_after = [&](std::size_t pos, const char* key) {
-    const std::size_t k = text.find(key, pos);
-    return std::stoi(text.substr(text.find(':', k) + 1));
-  };
-  std::vector<Vector> out;
-  for (std::size_t pos = text.find("\"name\""); pos != std::string::npos;
-       pos = text.find("\"name\"", pos + 1)) {
-    const std::size_t a = text.find('"', text.find(':', pos) + 1);
-    Vector v;
-    v.name = text.substr(a + 1, text.find('"', a + 1) - a - 1);
-    v.height = int_after(pos, "\"height\"");
-    v.width = int_after(pos, "\"width\"");
-    out.push_back(v);
-  }
-  return out;
-}
+using Vector = test::CodecV2Vector;
 
 class CodecV2Golden : public ::testing::Test {
  protected:
@@ -100,7 +76,7 @@ class CodecV2Golden : public ::testing::Test {
   model::ModelFile h_a = load(data_dir() + "hyper_encoder.egm");
   model::ModelFile h_s = load(data_dir() + "hyper_decoder.egm");
   entropy::CodingTables tables = scale_tables();
-  std::vector<Vector> vectors = read_vectors();
+  std::vector<Vector> vectors = test::read_codec_v2_vectors();
 };
 
 // Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
