@@ -77,6 +77,25 @@ TEST_F(CodecBundleTest, ValidBundle_ParsesIntoItsParts) {
   EXPECT_NE(wire_model_id(*r), wire_model_id(r->encoder));  // the bundle's, not the encoder's
 }
 
+// bundle.egc (training/codec/bundle.py) is byte for byte the parts assembled here, and its id is
+// the one vectors.json gives.
+TEST_F(CodecBundleTest, GoldenBundle_IsTheAssemblyOfItsPartsWithItsId) {
+  const Bytes golden = test::golden_bundle_bytes();
+  EXPECT_EQ(golden, valid);
+  const auto r = parse_codec_bundle(golden);
+  ASSERT_TRUE(r) << r.error().describe();
+  std::string hex;
+  for (const std::uint8_t byte : r->model_id) {
+    static constexpr char kDigits[] = "0123456789abcdef";
+    hex += kDigits[byte >> 4];
+    hex += kDigits[byte & 15];
+  }
+  EXPECT_EQ(hex, test::golden_bundle_id_hex());
+  const auto from_file = load_codec_bundle_file(test::codec_v2_dir() + "bundle.egc");
+  ASSERT_TRUE(from_file) << from_file.error().describe();
+  EXPECT_EQ(from_file->model_id, r->model_id);
+}
+
 TEST_F(CodecBundleTest, Magic_TellsABundleFromAModelFile) {
   EXPECT_TRUE(looks_like_codec_bundle(valid));
   EXPECT_FALSE(looks_like_codec_bundle(encoder));

@@ -2,7 +2,7 @@
 // Test helper: codec v2's golden files (tests/data/codec_v2/, training/codec/golden_v2.py), for
 // the codec tests that share them: the directory, the vector list of vectors.json and the bundle
 // of the golden parts (models/golden/random_model.egm, the golden h_a and h_s, the scale tables
-// of tests/data/entropy/indexed/), assembled as section 5 lays it out.
+// of tests/data/entropy/indexed/), assembled as section 5 lays it out, and bundle.egc with its id.
 
 #include <cstdint>
 #include <string>
@@ -46,6 +46,20 @@ inline std::vector<CodecV2Vector> read_codec_v2_vectors() {
 
 inline std::vector<std::uint8_t> golden_scale_tables_bytes() {
   return read_file(std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/entropy/indexed/tables.bin");
+}
+
+// bundle.egc, the golden parts as golden_v2.py bundles them.
+inline std::vector<std::uint8_t> golden_bundle_bytes() {
+  return read_file(codec_v2_dir() + "bundle.egc");
+}
+
+// vectors.json's "bundle": {"model_id": "…"} (16 lowercase hex digits).
+inline std::string golden_bundle_id_hex() {
+  const std::vector<std::uint8_t> b = read_file(codec_v2_dir() + "vectors.json");
+  const std::string text(b.begin(), b.end());
+  const std::size_t key = text.find("\"model_id\"", text.find("\"bundle\""));
+  const std::size_t a = text.find('"', text.find(':', key) + 1);
+  return text.substr(a + 1, text.find('"', a + 1) - a - 1);
 }
 
 // The golden parts as one bundle, built here from the parts.

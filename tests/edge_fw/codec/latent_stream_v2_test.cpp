@@ -1,6 +1,7 @@
 // Codec v2's latent bitstream (models/FORMAT.md section 5): the header's split and its refusals,
-// and LatentDecoderV2 on the golden vectors of tests/data/codec_v2 (the header, then ẑ's and y's
-// golden streams) on every Isa, with each corruption of the streams refused.
+// and LatentDecoderV2 on the golden vectors of tests/data/codec_v2 (bundle.egc; each
+// <name>.frame.bin, the header then ẑ's and y's golden streams, decodes to <name>.y.i8) on every
+// Isa, with each corruption of the streams refused.
 #include "edgegrasp/edge_fw/codec/latent_stream_v2.hpp"
 
 #include <gtest/gtest.h>
@@ -75,7 +76,7 @@ TEST(LatentStreamV2, Header_RefusesEachBrokenField) {
 class LatentDecoderV2Golden : public ::testing::Test {
  protected:
   CodecBundle bundle = [] {
-    auto b = parse_codec_bundle(test::assemble_golden_bundle());
+    auto b = parse_codec_bundle(test::golden_bundle_bytes());
     if (!b) throw std::runtime_error("golden bundle refused: " + b.error().describe());
     return std::move(b).value();
   }();
@@ -92,10 +93,11 @@ class LatentDecoderV2Golden : public ::testing::Test {
   }
 };
 
-TEST_F(LatentDecoderV2Golden, GoldenStreams_DecodeToTheGoldenLatentOnEveryIsa) {
+TEST_F(LatentDecoderV2Golden, GoldenFrames_DecodeToTheGoldenLatentOnEveryIsa) {
   ASSERT_EQ(vectors.size(), 3u);
   for (const auto& v : vectors) {
-    const Bytes data = stream_v2(file(v.name + ".z.rans"), file(v.name + ".y.rans"));
+    const Bytes data = file(v.name + ".frame.bin");  // the whole FRAME data
+    EXPECT_EQ(data, stream_v2(file(v.name + ".z.rans"), file(v.name + ".y.rans")));
     const Bytes want_y = file(v.name + ".y.i8"), want_z = file(v.name + ".z.i8");
     const model::TensorShape ls = latent(v);
     for (const kernels::Isa isa : kernels::supported_isas()) {
