@@ -61,7 +61,7 @@ struct Options {
   std::string tls_keylog;  // empty: no key log
   bool insecure = false;
   std::string backend = "torch";
-  std::vector<std::string> codecs;  // EGM=DECODER
+  std::vector<std::string> codecs;  // MODEL=DECODER, MODEL a v1 .egm or a v2 .egc
   std::string detector_dir;
   int threads = 0;
   std::size_t io_threads = 2;
@@ -160,20 +160,36 @@ struct Models {
   std::unique_ptr<infer::TwoStageDetector> detector;
 };
 
+// Each --codec pairs an operating point's edge model with its decoder graph: a v1 model file
+// (.egm) or a v2 codec bundle (.egc), told apart by the file's magic; both kinds may be held at
+// once, and each robot's frames are decoded with the layout of the model its HELLO named.
 void load_codecs(const Options& o, Models& models) {
   for (const auto& pair : o.codecs) {
     const auto eq = pair.find('=');
-    if (eq == std::string::npos) throw std::runtime_error("--codec wants EGM=DECODER, got " + pair);
+    if (eq == std::string::npos)
+      throw std::runtime_error("--codec wants MODEL=DECODER (MODEL an .egm or .egc), got " + pair);
     auto model = infer::load_codec_model(pair.substr(0, eq));
+    if (models.codecs.contains(model.model_id)) {
+      throw std::runtime_error(
+          fmt::format("--codec {}: model {:#018x} is already loaded", pair, model.model_id));
+    }
     infer::BackendOptions bo;
     bo.kind = o.backend;
     bo.threads = o.threads;
     bo.graphs[static_cast<std::size_t>(infer::Graph::kDecoder)] = {
         pair.substr(eq + 1), {"latent"}, {"rgb"}};
     models.backends.push_back(infer::make_backend(bo));
-    models.catalog.add(model.model_id, {model.latent_channels, model.downsample});
-    spdlog::info("codec {:#018x}: {} latent channels, f = {}, decoder {}", model.model_id,
-                 model.latent_channels, model.downsample, pair.substr(eq + 1));
+    models.catalog.add(model.model_id, {model.latent_channels, model.downsample,
+                                        static_cast<std::uint8_t>(model.version)});
+    spdlog::info("codec {:#018x} ({}{}): {} latent channels, f = {}{}, decoder {}", model.model_id,
+                 infer::to_string(model.version),
+                 model.version == infer::CodecVersion::kV2 ? " bundle, integer hyper-decoder"
+                                                           : " model file",
+                 model.latent_channels, model.downsample,
+                 model.version == infer::CodecVersion::kV2
+                     ? fmt::format(", step {:.6g}", model.latent_step)
+                     : std::string(),
+                 pair.substr(eq + 1));
     models.codecs.emplace(model.model_id,
                           infer::Codec{std::move(model), models.backends.back().get()});
   }
@@ -361,7 +377,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"torch", "opencv"}))
       ->capture_default_str();
   app.add_option("--codec", o.codecs,
-                 "an operating point: EDGE_MODEL.egm=DECODER(.pt|.onnx); repeatable");
+                 "an operating point: MODEL=DECODER(.pt|.onnx), MODEL a v1 edge model (.egm) "
+                 "or a v2 codec bundle (.egc); repeatable, v1 and v2 together");
   app.add_option("--detector-dir", o.detector_dir,
                  "folder with backbone_rpn, roi_head (.pt/.onnx) and detector.cfg");
   app.add_option("--threads", o.threads, "intra-op threads per inference (0 = library default)");

@@ -7,6 +7,7 @@ add_library(edgegrasp_server_infer
   src/frame_input.cpp
   src/image_batch.cpp
   src/latent_decoder.cpp
+  src/latent_decoder_v2.cpp
   src/pipeline.cpp)
 add_library(edgegrasp::server_infer ALIAS edgegrasp_server_infer)
 target_include_directories(edgegrasp_server_infer PUBLIC include)
@@ -15,6 +16,10 @@ target_link_libraries(edgegrasp_server_infer
          edgegrasp::server_metrics
   PRIVATE edgegrasp::detect_opencv opencv_core opencv_imgproc opencv_imgcodecs opencv_dnn spdlog::spdlog fmt::fmt
           edgegrasp::warnings)
+# v2: the integer runtime (moves to a shared library). Codec v2's hyper-decoder must give the
+# edge's bits exactly, so the server runs the edge's own integer runtime (kernels, model loader,
+# graph runner, codec bundle, v2 stream decoder); only src/latent_decoder_v2.cpp includes it.
+target_link_libraries(edgegrasp_server_infer PRIVATE edgegrasp::edge_fw)
 # libturbojpeg reads a JPEG's declared size before OpenCV decodes it (decompression bombs).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SERVER_TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)

@@ -36,9 +36,11 @@ struct Reader {
 }  // namespace
 
 CodecModel parse_codec_model(std::span<const std::uint8_t> file) {
+  if (looks_like_codec_bundle(file)) return parse_codec_bundle(file);
   const Reader r{file};
   if (file.size() < kHeaderSize) refuse("shorter than the 48-byte header");
-  if (std::memcmp(file.data(), kMagic, sizeof kMagic) != 0) refuse("bad magic (not EGMODEL)");
+  if (std::memcmp(file.data(), kMagic, sizeof kMagic) != 0)
+    refuse("bad magic (neither EGMODEL nor EGCODEC)");
   if (r.u32(8) != 1) refuse("format_version " + std::to_string(r.u32(8)) + " (only 1 known)");
   if (r.u32(12) != kHeaderSize) refuse("header_size is not 48");
   const std::uint32_t total = r.u32(16);
@@ -101,6 +103,7 @@ CodecModel load_codec_model(const std::string& path) {
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                   std::istreambuf_iterator<char>());
   if (bytes.size() > kMaxFile) throw std::runtime_error("model file '" + path + "': over 16 MiB");
+  // Either kind: a v1 model file (.egm) or a v2 codec bundle (.egc), told apart by the magic.
   try {
     return parse_codec_model(bytes);
   } catch (const std::runtime_error& e) {

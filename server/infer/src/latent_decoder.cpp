@@ -34,8 +34,23 @@ void check_latent_shape(const protocol::Frame& frame, const CodecModel& model) {
   }
 }
 
+void symbols_to_nchw(std::span<const std::int8_t> nhwc, std::size_t channels, std::size_t rows,
+                     std::size_t cols, std::span<float> nchw) {
+  if (nhwc.size() != channels * rows * cols || nchw.size() != nhwc.size())
+    throw std::invalid_argument("symbols_to_nchw: sizes");
+  for (std::size_t y = 0; y < rows; ++y) {
+    for (std::size_t x = 0; x < cols; ++x) {
+      for (std::size_t ch = 0; ch < channels; ++ch) {
+        nchw[(ch * rows + y) * cols + x] = static_cast<float>(nhwc[(y * cols + x) * channels + ch]);
+      }
+    }
+  }
+}
+
 void decode_symbols(const protocol::Frame& frame, const CodecModel& model, std::span<float> nchw,
                     std::vector<std::int8_t>& scratch) {
+  if (model.version != CodecVersion::kV1)
+    throw std::invalid_argument("decode_symbols: a v2 model (use LatentDecoderV2Pool)");
   const std::size_t channels = frame.channels, rows = frame.height, cols = frame.width;
   scratch.resize(channels * rows * cols);
   if (nchw.size() != scratch.size()) throw std::invalid_argument("decode_symbols: slot size");
@@ -44,22 +59,24 @@ void decode_symbols(const protocol::Frame& frame, const CodecModel& model, std::
     throw FrameError(ErrorCode::kBadField,
                      "latent bitstream refused: " + std::string(entropy::to_string(result.error)));
   }
-  for (std::size_t y = 0; y < rows; ++y) {
-    for (std::size_t x = 0; x < cols; ++x) {
-      for (std::size_t ch = 0; ch < channels; ++ch) {
-        nchw[(ch * rows + y) * cols + x] =
-            static_cast<float>(scratch[(y * cols + x) * channels + ch]);
-      }
-    }
-  }
+  symbols_to_nchw(scratch, channels, rows, cols, nchw);
 }
 
 Tensor latent_symbols(const protocol::Frame& frame, const CodecModel& model) {
   check_latent_shape(frame, model);
   Tensor t({1, frame.channels, frame.height, frame.width});
-  std::vector<std::int8_t> scratch;
-  decode_symbols(frame, model, t.data, scratch);
+  if (model.version == CodecVersion::kV2) {
+    LatentDecoderV2Pool(model).decode(frame, t.data);
+  } else {
+    std::vector<std::int8_t> scratch;
+    decode_symbols(frame, model, t.data, scratch);
+  }
   return t;
+}
+
+LatentDecoder::LatentDecoder(const CodecModel& model, Backend& backend)
+    : model_(model), backend_(backend) {
+  if (model.version == CodecVersion::kV2) v2_.emplace(model);
 }
 
 void LatentDecoder::decode(std::span<const protocol::Frame* const> frames, Batch& out) const {
@@ -77,9 +94,12 @@ void LatentDecoder::decode(std::span<const protocol::Frame* const> frames, Batch
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const auto t0 = Clock::now();
     try {
-      decode_symbols(*frames[i], model_,
-                     std::span<float>(symbols.data).subspan(filled * slot_size, slot_size),
-                     scratch);
+      const auto slot = std::span<float>(symbols.data).subspan(filled * slot_size, slot_size);
+      if (v2_) {
+        v2_->decode(*frames[i], slot);
+      } else {
+        decode_symbols(*frames[i], model_, slot, scratch);
+      }
       batch_index[i] = static_cast<std::int64_t>(filled++);
     } catch (const FrameError& e) {
       out.slots[i].error = e;
@@ -124,7 +144,9 @@ void LatentDecoder::decode(std::span<const protocol::Frame* const> frames, Batch
 
 void LatentDecoder::warm_up(int width, int height) const {
   const std::int64_t f = model_.downsample;
-  const Tensor latent({1, model_.latent_channels, (height + f - 1) / f, (width + f - 1) / f});
+  const std::int64_t h = (height + f - 1) / f, w = (width + f - 1) / f;
+  if (v2_) v2_->prepare(static_cast<int>(h), static_cast<int>(w));
+  const Tensor latent({1, model_.latent_channels, h, w});
   (void)backend_.run(Graph::kDecoder, std::span<const Tensor>(&latent, 1));
 }
 

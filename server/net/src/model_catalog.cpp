@@ -8,7 +8,7 @@ std::string ModelCatalog::describe() const {
   std::string out;
   for (const auto& [id, info] : models_) {
     if (!out.empty()) out += ", ";
-    out += fmt::format("{:#018x}", id);
+    out += fmt::format("{:#018x} (v{})", id, info.codec_version);
   }
   return out.empty() ? "none" : out;
 }

@@ -1,5 +1,6 @@
 #pragma once
-// The codec models this server holds, by model id (HELLO.model_id, models/FORMAT.md §4).
+// The codec models this server holds, by model id (HELLO.model_id: a v1 model file's id,
+// models/FORMAT.md §4, or a v2 bundle's, §5). HELLO is checked the same way for both.
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -10,6 +11,7 @@ namespace edgegrasp::server::net {
 struct ModelInfo {
   std::uint16_t latent_channels = 0;
   std::uint16_t downsample = 0;
+  std::uint8_t codec_version = 1;  // 1 or 2: the LATENT layout its robots send (SPEC.md §5.3)
 };
 
 class ModelCatalog {
@@ -21,7 +23,7 @@ class ModelCatalog {
     return it->second;
   }
   [[nodiscard]] bool empty() const { return models_.empty(); }
-  // "0x0123456789abcdef, ..." for refusal reasons and logs.
+  // "0x0123456789abcdef (v1), ..." for refusal reasons and logs.
   [[nodiscard]] std::string describe() const;
 
  private:
