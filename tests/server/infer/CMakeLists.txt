@@ -14,6 +14,9 @@ edgegrasp_add_test(server_codec_input_test SOURCES codec_input_test.cpp
   LIBS edgegrasp::server_infer opencv_core opencv_imgcodecs)
 target_include_directories(server_codec_input_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 edgegrasp_add_test(server_pipeline_test SOURCES pipeline_test.cpp LIBS edgegrasp::server_infer)
+# Codec v2 on the server: the bundle and the integer hyper path on tests/data/codec_v2.
+edgegrasp_add_test(server_codec_v2_test SOURCES codec_v2_test.cpp
+  LIBS edgegrasp::server_infer edgegrasp::test_support)
 foreach(t server_backend_test server_pipeline_test)
   add_dependencies(${t} server_tiny_models)
   target_compile_definitions(${t} PRIVATE EDGEGRASP_TINY_MODELS="${TINY_MODELS_DIR}"

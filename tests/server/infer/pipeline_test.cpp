@@ -18,6 +18,7 @@ using namespace std::chrono_literals;
 namespace {
 
 const std::string kGolden = std::string(EDGEGRASP_SOURCE_DIR) + "/models/golden/";
+const std::string kV2 = std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/codec_v2/";
 
 // One grasp per image: cx = W, cy = H, height = batch size; optionally blocks until released.
 class RecordingDetector : public ei::GraspDetector {
@@ -88,6 +89,16 @@ en::FrameJob golden_latent(std::uint64_t session, std::uint32_t seq, std::uint64
   return w;
 }
 
+// A v2 robot's frame: the Python pipeline's whole v2 FRAME data of a 64 x 64 image
+// (tests/data/codec_v2/a_64x64.frame.bin, for bundle.egc).
+en::FrameJob golden_latent_v2(std::uint64_t session, std::uint32_t seq, std::uint64_t model) {
+  auto w = golden_latent(session, seq, model);
+  w.frame.height = w.frame.width = 8;
+  w.frame.image_height = w.frame.image_width = 64;
+  w.frame.data = read_bytes(kV2 + "a_64x64.frame.bin");
+  return w;
+}
+
 en::FrameJob raw(std::uint64_t session, std::uint32_t seq) {
   en::FrameJob w;
   w.session_id = session;
@@ -114,11 +125,16 @@ class PipelineTest : public ::testing::Test {
     o.threads = 1;
     backend_ = ei::make_backend(o);
     codecs_.emplace(model_id_, ei::Codec{std::move(model), backend_.get()});
+    // A v2 codec beside it: the golden bundle (models/FORMAT.md §5), decoded by the same tiny
+    // graph (C = 64, f = 8 as well: these tests check the path, not the picture).
+    auto v2 = ei::load_codec_model(kV2 + "bundle.egc");
+    v2_id_ = v2.model_id;
+    codecs_.emplace(v2_id_, ei::Codec{std::move(v2), backend_.get()});
   }
   std::unique_ptr<ei::Pipeline> make(edgegrasp::server::batch::BatcherOptions b = {}) {
     return std::make_unique<ei::Pipeline>(b, codecs_, detector_, metrics_);
   }
-  std::uint64_t model_id_ = 0;
+  std::uint64_t model_id_ = 0, v2_id_ = 0;
   std::unique_ptr<ei::Backend> backend_;
   std::map<std::uint64_t, ei::Codec> codecs_;
   RecordingDetector detector_;
@@ -151,6 +167,60 @@ TEST_F(PipelineTest, Latent_CorruptStreamFailsWithBadField) {
   EXPECT_EQ(outcomes_.by_seq[1].status, en::FrameOutcome::Status::kFailed);
   EXPECT_EQ(outcomes_.by_seq[1].error, ep::ErrorCode::kBadField);
   EXPECT_EQ(detector_.calls_.load(), 0);
+}
+
+// Given a v1 and a v2 codec held together, when a robot of each sends a frame into one batch,
+// then each is decoded with its own model's layout (both images reach the detector at their own
+// sizes) and decode_us covers the hyper path too.
+TEST_F(PipelineTest, LatentV1AndV2_EachDecodedWithItsModelsLayoutInOneBatch) {
+  detector_.gate();
+  auto p = make({8, 200ms, 1});
+  p->submit(raw(9, 1), outcomes_.sink(1));  // occupies the worker so the next two batch up
+  while (metrics_.batch_size.snapshot().count < 1) std::this_thread::sleep_for(1ms);
+  p->submit(golden_latent(1, 2, model_id_), outcomes_.sink(2));
+  p->submit(golden_latent_v2(2, 3, v2_id_), outcomes_.sink(3));
+  detector_.release();
+  outcomes_.wait_for(3);
+  const auto& v1 = outcomes_.by_seq[2];
+  const auto& v2 = outcomes_.by_seq[3];
+  ASSERT_EQ(v1.status, en::FrameOutcome::Status::kDone) << v1.detail;
+  ASSERT_EQ(v2.status, en::FrameOutcome::Status::kDone) << v2.detail;
+  EXPECT_EQ(v1.grasps.grasps[0].cx, 37.0f);
+  EXPECT_EQ(v2.grasps.grasps[0].cx, 64.0f);
+  EXPECT_EQ(v2.grasps.grasps[0].cy, 64.0f);
+  EXPECT_GT(v2.grasps.decode_us, 0U);
+  EXPECT_EQ(metrics_.batch_size.snapshot().count, 2U);
+}
+
+// Given a v2 codec, a corrupt v2 stream fails its frame with bad_field and the decoder's reason;
+// a v1 bitstream under the v2 id and a v2 stream under the v1 id are refused the same way (the
+// layout follows the model HELLO named); the next good frames are served.
+TEST_F(PipelineTest, LatentV2_CorruptOrWrongLayoutFailsWithBadField) {
+  auto p = make();
+  auto corrupt = golden_latent_v2(1, 1, v2_id_);
+  corrupt.frame.data[0] = 3;  // stream_version
+  p->submit(std::move(corrupt), outcomes_.sink(1));
+  outcomes_.wait_for(1);
+  auto v1_under_v2 = golden_latent(2, 2, v2_id_);
+  p->submit(std::move(v1_under_v2), outcomes_.sink(2));
+  outcomes_.wait_for(2);
+  auto v2_under_v1 = golden_latent_v2(3, 3, model_id_);
+  p->submit(std::move(v2_under_v1), outcomes_.sink(3));
+  outcomes_.wait_for(3);
+  for (const std::uint32_t s : {1U, 2U, 3U}) {
+    EXPECT_EQ(outcomes_.by_seq[s].status, en::FrameOutcome::Status::kFailed) << s;
+    EXPECT_EQ(outcomes_.by_seq[s].error, ep::ErrorCode::kBadField) << s;
+  }
+  EXPECT_NE(outcomes_.by_seq[1].detail.find("stream_version"), std::string::npos)
+      << outcomes_.by_seq[1].detail;
+  EXPECT_EQ(detector_.calls_.load(), 0);
+  p->submit(golden_latent_v2(1, 4, v2_id_), outcomes_.sink(4));
+  p->submit(golden_latent(2, 5, model_id_), outcomes_.sink(5));
+  outcomes_.wait_for(5);
+  EXPECT_EQ(outcomes_.by_seq[4].status, en::FrameOutcome::Status::kDone)
+      << outcomes_.by_seq[4].detail;
+  EXPECT_EQ(outcomes_.by_seq[5].status, en::FrameOutcome::Status::kDone)
+      << outcomes_.by_seq[5].detail;
 }
 
 TEST_F(PipelineTest, Latent_UnknownModelIsUnsupportedScheme) {
@@ -225,7 +295,8 @@ TEST_F(PipelineTest, Staleness_FrameOlderThanMaxQueueComesBackExpired) {
   EXPECT_EQ(detector_.calls_.load(), 1);
 }
 
-// Warm-up runs every decoder and the detector once per size before any frame.
+// Warm-up runs every decoder (v2: planning its hyper path for the size) and the detector once
+// per size before any frame.
 TEST_F(PipelineTest, WarmUp_RunsTheDetectorOncePerSize) {
   auto p = make();
   const std::pair<int, int> sizes[] = {{37, 29}, {64, 48}};
