@@ -89,6 +89,30 @@ ep::Hello hello(const std::string& device, const ei::CodecModel& m) {
   return h;
 }
 
+// Codec v2 for the end-to-end tests: the golden bundle (tests/data/codec_v2/bundle.egc, models/
+// FORMAT.md §5) and the Python pipeline's whole v2 FRAME data of a 96 x 128 image
+// (b_96x128.frame.bin). The server pairs the bundle with decoder_0, the v1 point 0's graph
+// (C = 64, f = 8 match: these tests check the path, not the picture).
+const std::string kV2 = kSrc + "/tests/data/codec_v2/";
+const std::string kV2Bundle = kV2 + "bundle.egc";
+
+std::vector<std::string> v2_codec_args() {
+  return {"--codec", kV2Bundle + "=" + (EDGEGRASP_HAS_TORCH ? kDecoderPt : kDecoderOnnx)};
+}
+
+ep::Frame v2_frame(const ei::CodecModel& m) {
+  ep::Frame f;
+  f.scheme = ep::Scheme::kLatent;
+  f.channels = m.latent_channels;
+  f.height = 12;
+  f.width = 16;
+  f.image_height = 96;
+  f.image_width = 128;
+  f.scale = m.latent_step;
+  f.data = read_bytes(kV2 + "b_96x128.frame.bin");
+  return f;
+}
+
 void expect_valid_grasps(const ep::Grasps& g) {
   for (const auto& grasp : g.grasps) {
     EXPECT_TRUE(std::isfinite(grasp.cx) && std::isfinite(grasp.cy));
@@ -211,6 +235,78 @@ TEST(E2E, Tls_IndependentClientsWithoutValidCertificateRefused) {
   EXPECT_NE(metrics.second.find("edgegrasp_connections_refused_total"), std::string::npos);
   EXPECT_EQ(metrics.second.find("edgegrasp_connections_refused_total 0\n"), std::string::npos)
       << metrics.second;
+  EXPECT_EQ(server.terminate(), 0) << server.log();
+}
+
+// Given one server holding codec point 0 (v1 model file) and a v2 bundle, when a v1 robot and a
+// v2 robot send latents at the same time over TLS, then each gets GRASPS for every frame (each
+// decoded with its own model's layout); when the v2 robot then sends a corrupt v2 stream, it gets
+// ERROR bad_field and its connection is closed, and the v1 robot is still served.
+TEST(E2E, LatentsV1AndV2_OneServerServesBothRobotsAtOnce) {
+  const auto v1 = ei::load_codec_model(kEgm);
+  const auto v2 = ei::load_codec_model(kV2Bundle);
+  ASSERT_EQ(v2.version, ei::CodecVersion::kV2);
+  ServerProcess server(v2_codec_args());
+  EXPECT_NE(server.log().find("(v2 bundle"), std::string::npos) << server.log();
+  EXPECT_NE(server.log().find("(v1 model file"), std::string::npos) << server.log();
+  el::Connection c1(server.client("robot-1"));
+  el::Connection c2(server.client("robot-2"));
+  ASSERT_EQ(c1.hello(hello("robot-1", v1)).status, ep::ErrorCode::kOk);
+  const auto ack2 = c2.hello(hello("robot-2", v2));
+  ASSERT_EQ(ack2.status, ep::ErrorCode::kOk) << ack2.reason;
+  std::atomic<int> answered{0};
+  const auto robot = [&](el::Connection& c, const ep::Frame& frame, std::uint16_t w) {
+    for (int i = 0; i < 3; ++i) {
+      const auto seq = c.send(frame);
+      const auto m = c.receive();
+      ASSERT_TRUE(m.has_value());
+      const auto* g = std::get_if<ep::Grasps>(&m->message);
+      ASSERT_NE(g, nullptr) << ep::to_string(ep::type_of(m->message));
+      EXPECT_EQ(g->frame_seq, seq);
+      EXPECT_GT(g->decode_us, 0U);
+      for (const auto& grasp : g->grasps) EXPECT_LE(grasp.object.x1, static_cast<float>(w));
+      ++answered;
+    }
+  };
+  std::thread r1([&] { robot(c1, latent_frame(v1), kW); });
+  std::thread r2([&] { robot(c2, v2_frame(v2), 128); });
+  r1.join();
+  r2.join();
+  EXPECT_EQ(answered.load(), 6);
+
+  auto corrupt = v2_frame(v2);
+  corrupt.data[corrupt.data.size() - 5] ^= 0x33;  // inside the y stream
+  c2.send(corrupt);
+  const auto err = c2.receive();
+  ASSERT_TRUE(err.has_value());
+  const auto* e = std::get_if<ep::Error>(&err->message);
+  ASSERT_NE(e, nullptr) << ep::to_string(ep::type_of(err->message));
+  EXPECT_EQ(e->code, ep::ErrorCode::kBadField) << e->text;
+  EXPECT_NE(e->text.find("y stream"), std::string::npos) << e->text;
+  EXPECT_FALSE(c2.receive(10s).has_value()) << "the connection stayed open";
+
+  const auto seq = c1.send(latent_frame(v1));
+  const auto g = c1.receive();
+  ASSERT_TRUE(g.has_value());
+  ASSERT_TRUE(std::holds_alternative<ep::Grasps>(g->message));
+  EXPECT_EQ(std::get<ep::Grasps>(g->message).frame_seq, seq);
+  EXPECT_EQ(server.terminate(), 0) << server.log();
+}
+
+// Given a server holding v1 point 0 and a v2 bundle, HELLO naming a v2 id it does not hold is
+// refused unknown_model, the reason listing the ids it holds and their versions.
+TEST(E2E, HelloV2_UnheldBundleIdIsUnknownModel) {
+  const auto v2 = ei::load_codec_model(kV2Bundle);
+  ServerProcess server(v2_codec_args());
+  el::Connection c(server.client("robot-2"));
+  auto h = hello("robot-2", v2);
+  h.model_id ^= 0x100;
+  const auto ack = c.hello(h);
+  EXPECT_EQ(ack.status, ep::ErrorCode::kUnknownModel);
+  EXPECT_NE(ack.reason.find("not held"), std::string::npos) << ack.reason;
+  char held[32];
+  std::snprintf(held, sizeof held, "%#018llx (v2)", static_cast<unsigned long long>(v2.model_id));
+  EXPECT_NE(ack.reason.find(held), std::string::npos) << ack.reason;
   EXPECT_EQ(server.terminate(), 0) << server.log();
 }
 
