@@ -30,8 +30,9 @@ struct HyperModel {
 
 namespace {
 
+// "where: what" in the runtime's own words (its messages name the field and the value).
 std::string describe(const edge_fw::Error& e) {
-  return e.describe() + " (" + std::string(edge_fw::to_string(e.code)) + ")";
+  return e.describe();
 }
 
 }  // namespace

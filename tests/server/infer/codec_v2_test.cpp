@@ -158,7 +158,7 @@ TEST(CodecModelV2, Bundle_CorruptIsRefusedWithTheParsersReason) {
   auto version = good;
   ts::put_le32(version, 8, 2);
   ts::reseal_codec_bundle(version);
-  refused(version, "unsupported version");
+  refused(version, "bundle_version");
   // And a v1 model file is still read as one.
   EXPECT_EQ(ei::load_codec_model(kSrc + "/models/golden/random_model.egm").version,
             ei::CodecVersion::kV1);

@@ -46,7 +46,7 @@ CodecModel parse_codec_model(std::span<const std::uint8_t> file);
 CodecModel load_codec_model(const std::string& path);
 
 // The v2 half of parse_codec_model (latent_decoder_v2.cpp): a bundle, or std::runtime_error
-// "codec bundle: <where>: <what> (<code>)" with the parser's own words.
+// "codec bundle: <where>: <what>" with the parser's own words.
 CodecModel parse_codec_bundle(std::span<const std::uint8_t> file);
 bool looks_like_codec_bundle(std::span<const std::uint8_t> file) noexcept;
 
