@@ -61,7 +61,8 @@ add_library(edgegrasp_edge_fw
   codec/latent_frame.cpp
   codec/hyperprior.cpp
   codec/codec_bundle.cpp
-  codec/latent_stream_v2.cpp)
+  codec/latent_stream_v2.cpp
+  codec/latent_encoder_v2.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
 target_include_directories(edgegrasp_edge_fw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

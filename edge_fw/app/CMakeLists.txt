@@ -12,6 +12,7 @@ endif()
 add_library(edgegrasp_edge_app
   src/grasp_selector.cpp
   src/frame_encoder.cpp
+  src/latent_model.cpp
   src/local_detector.cpp
   src/gripper_runner.cpp
   src/edge_loop.cpp)

@@ -9,6 +9,11 @@ void announce_latent(const model::ModelFile& m, protocol::Hello& hello) noexcept
   hello.downsample = m.downsample;
 }
 
+void announce_latent(const CodecBundle& bundle, protocol::Hello& hello) noexcept {
+  announce_latent(bundle.encoder, hello);
+  hello.model_id = wire_model_id(bundle);
+}
+
 std::uint64_t wire_model_id(const model::ModelFile& m) noexcept {
   std::uint64_t id = 0;
   for (std::size_t i = 0; i < m.model_id.size(); ++i) id |= std::uint64_t{m.model_id[i]} << (8 * i);

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_encoder_v2.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/kernels/conv2d.hpp"
 
@@ -72,6 +73,38 @@ class LatentEncoder final : public FrameEncoder {
   model::Encoder encoder_;
   std::string name_;
   std::vector<std::uint8_t> stream_;
+};
+
+// Codec v2: the same FRAME, its data the v2 stream.
+class LatentV2FrameEncoder final : public FrameEncoder {
+ public:
+  LatentV2FrameEncoder(const codec::CodecBundle& bundle, codec::LatentEncoderV2 encoder,
+                       std::string name)
+      : bundle_(bundle), encoder_(std::move(encoder)), name_(std::move(name)) {}
+
+  protocol::Scheme scheme() const override { return protocol::Scheme::kLatent; }
+  const std::string& name() const override { return name_; }
+
+  Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out) override {
+    const auto coded = encoder_.encode(rgb);
+    if (!coded) {
+      if (coded.error().code != ErrorCode::kCodingFailed) return coded.error();
+      return Error{ErrorCode::kCodingFailed, name_, coded.error().message};
+    }
+    auto data = std::move(out.data);  // keep the caller's capacity
+    out = codec::latent_frame(bundle_.encoder, encoder_.latent_shape(),
+                              encoder_.encoder().input_height(), encoder_.encoder().input_width(),
+                              {}, capture_us);
+    data.assign(coded->begin(), coded->end());
+    out.data = std::move(data);
+    return {};
+  }
+
+ private:
+  const codec::CodecBundle& bundle_;
+  codec::LatentEncoderV2 encoder_;
+  std::string name_;
 };
 
 class RawEncoder final : public FrameEncoder {
@@ -145,6 +178,17 @@ Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile
   if (!encoder) return encoder.error();
   return std::unique_ptr<FrameEncoder>(
       std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name)));
+}
+
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder_v2(const codec::CodecBundle& bundle,
+                                                             std::string name, std::int32_t height,
+                                                             std::int32_t width,
+                                                             std::uint32_t threads) {
+  auto encoder = codec::LatentEncoderV2::create(bundle, height, width, kernels::best_isa(),
+                                                {.threads = threads});
+  if (!encoder) return encoder.error();
+  return std::unique_ptr<FrameEncoder>(
+      std::make_unique<LatentV2FrameEncoder>(bundle, std::move(*encoder), std::move(name)));
 }
 
 std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width) {

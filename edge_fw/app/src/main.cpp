@@ -6,6 +6,7 @@
 //   edgegrasp-edge --port 7443 --ca ca.crt --cert robot-1.crt --key robot-1.key
 //       --device robot-1 --models models/codec --point 1 --scheme auto --camera synthetic
 //       --gripper sim --calibration edge_fw/app/config/sim_camera.json --frames 40
+//   (codec v2: --model models/codec_v2/codec_1.egc, or --models models/codec_v2 --point 1)
 //
 // Schemes: latent, jpeg, raw (over the link), local (the detector on this board: no link), auto
 // (AUTO picks among every one this build has; local where it has OpenCV DNN and --detector-dir).
@@ -31,10 +32,9 @@
 #include "edgegrasp/edge_fw/app/edge_loop.hpp"
 #include "edgegrasp/edge_fw/app/frame_encoder.hpp"
 #include "edgegrasp/edge_fw/app/gripper_runner.hpp"
+#include "edgegrasp/edge_fw/app/latent_model.hpp"
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
 #include "edgegrasp/edge_fw/calib/calibration_json.hpp"
-#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
 #include "edgegrasp/edge_fw/offload/selector.hpp"
 #include "edgegrasp/hal/canopen/gripper_driver.hpp"
 #include "edgegrasp/hal/emulator/gripper_node.hpp"
@@ -65,6 +65,7 @@ struct Options {
   std::string tls_keylog;  // empty: no key log
   bool insecure = false;
   std::string models = "models/codec";
+  std::string model;                             // empty: latent_model_path(models, point)
   std::string detector_dir = "models/detector";  // LOCAL: backbone_rpn.onnx, roi_head.onnx
   int point = 1;
   std::string scheme = "auto";
@@ -206,13 +207,14 @@ int run(const Options& o) {
   }
   hal::SteadyClock clock;
 
-  // The codec point this connection announces (HELLO names one model).
-  const std::string egm = o.models + "/encoder_" + std::to_string(o.point) + ".egm";
-  auto loaded = edgegrasp::edge_fw::model::load_model_file(egm);
+  // The codec point this connection announces (HELLO names one model): a v1 encoder file or a
+  // v2 bundle (.egc), which selects the v2 LATENT stream.
+  const std::string path = o.model.empty() ? app::latent_model_path(o.models, o.point) : o.model;
+  auto loaded = app::LatentModel::load(path);
   if (!loaded) {
-    throw std::runtime_error("model " + egm + " refused: " + loaded.error().describe());
+    throw std::runtime_error("model " + path + " refused: " + loaded.error().describe());
   }
-  const auto& model = *loaded;
+  const app::LatentModel& model = *loaded;
 
   auto calibration = calib::load_calibration(o.calibration);
   if (!calibration) {
@@ -235,8 +237,9 @@ int run(const Options& o) {
   std::string error;
   const bool all = o.scheme == "auto";
   if (all || o.scheme == "latent") {
-    auto made = app::make_latent_encoder(model, "latent" + std::to_string(o.point), o.height,
-                                         o.width, o.threads);
+    auto made =
+        model.make_encoder((model.is_v2() ? "latent-v2-" : "latent") + std::to_string(o.point),
+                           o.height, o.width, o.threads);
     if (!made) throw std::runtime_error("encoder: " + made.error().describe());
     auto e = std::move(made).value();
     specs.push_back({e->name(), offload::Scheme::kLatent,
@@ -313,7 +316,7 @@ int run(const Options& o) {
     if (e) lo.hello.schemes |= proto::scheme_bit(e->scheme());
   }
   if ((lo.hello.schemes & proto::scheme_bit(proto::Scheme::kLatent)) != 0U) {
-    edgegrasp::edge_fw::codec::announce_latent(model, lo.hello);
+    model.announce(lo.hello);
   }
   // A burst is sent whole: the link must not drop its older frames as superseded.
   lo.max_queued_frames = std::max<std::size_t>(lo.max_queued_frames, o.burst);
@@ -412,7 +415,12 @@ int main(int argc, char** argv) {
   cli.add_option("--device", o.device, "device id (must match the certificate)")
       ->capture_default_str();
   cli.add_flag("--insecure", o.insecure, "plaintext, for a server started --insecure (tests)");
-  cli.add_option("--models", o.models, "folder of encoder_N.egm")->capture_default_str();
+  cli.add_option("--models", o.models,
+                 "folder of encoder_N.egm (codec v1) or codec_N.egc (codec v2)")
+      ->capture_default_str();
+  cli.add_option("--model", o.model,
+                 "LATENT model file: an encoder .egm (v1) or a codec bundle .egc (v2); "
+                 "default: --models' file for --point");
   cli.add_option("--point", o.point, "codec operating point (HELLO names one)")
       ->capture_default_str();
   cli.add_option("--scheme", o.scheme, "auto, latent, jpeg, raw, local")

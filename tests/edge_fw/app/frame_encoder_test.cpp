@@ -7,7 +7,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "../codec/codec_v2_files.hpp"
 #include "../golden_files.hpp"
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
 
 namespace edgegrasp::edge_fw::app {
@@ -55,6 +57,67 @@ TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
   EXPECT_EQ(refused.error().describe(), "input: image of 3216 bytes, expected 29x37x3");
+}
+
+// Codec v2: each golden image of tests/data/codec_v2 gives the FRAME whose data is exactly
+// <name>.frame.bin (training/codec/pipeline_v2.py), its other fields v1's: y's shape, the
+// encoder's Δ, zero point 0, the captured size.
+TEST(FrameEncoder, LatentV2_WritesTheGoldenFrameDataWithV1sFields) {
+  const auto bundle = codec::parse_codec_bundle(test::golden_bundle_bytes());
+  ASSERT_TRUE(bundle) << bundle.error().describe();
+  for (const auto& v : test::read_codec_v2_vectors()) {
+    SCOPED_TRACE(v.name);
+    auto made = make_latent_encoder_v2(*bundle, "latent-v2:test", v.height, v.width, 2);
+    ASSERT_TRUE(made) << made.error().describe();
+    auto& encoder = *made.value();
+    EXPECT_EQ(encoder.scheme(), protocol::Scheme::kLatent);
+    EXPECT_EQ(encoder.name(), "latent-v2:test");
+    const auto rgb = test::read_file(test::codec_v2_dir() + v.name + ".rgb");
+    protocol::Frame frame;
+    const auto ok = encoder.encode(rgb, 9, frame);
+    ASSERT_TRUE(ok) << ok.error().describe();
+    EXPECT_EQ(frame.data, test::read_file(test::codec_v2_dir() + v.name + ".frame.bin"));
+    EXPECT_EQ(frame.scheme, protocol::Scheme::kLatent);
+    EXPECT_EQ(frame.capture_us, 9u);
+    EXPECT_EQ(frame.channels, 64);
+    EXPECT_EQ(frame.height, (v.height + 7) / 8);
+    EXPECT_EQ(frame.width, (v.width + 7) / 8);
+    EXPECT_EQ(frame.image_height, v.height);
+    EXPECT_EQ(frame.image_width, v.width);
+    EXPECT_EQ(frame.scale, bundle->encoder.latent_step());
+    EXPECT_EQ(frame.zero_point, 0);
+
+    const std::vector<std::uint8_t> wrong(rgb.begin(), rgb.end() - 3);
+    const auto refused = encoder.encode(wrong, 10, frame);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+    EXPECT_EQ(refused.error().where, "input");
+  }
+  const auto no_threads = make_latent_encoder_v2(*bundle, "latent-v2", 64, 64, 0);
+  ASSERT_FALSE(no_threads);
+  EXPECT_EQ(no_threads.error().where, "arguments");
+}
+
+// HELLO for a bundle names the bundle's id (vectors.json's bundle.model_id), not its encoder's,
+// with the encoder's latent channels and downsampling.
+TEST(FrameEncoder, LatentV2_HelloNamesTheBundle) {
+  const auto bundle = codec::parse_codec_bundle(test::golden_bundle_bytes());
+  ASSERT_TRUE(bundle) << bundle.error().describe();
+  protocol::Hello hello;
+  hello.schemes = protocol::scheme_bit(protocol::Scheme::kRaw);
+  codec::announce_latent(*bundle, hello);
+  EXPECT_EQ(hello.schemes, protocol::scheme_bit(protocol::Scheme::kRaw) |
+                               protocol::scheme_bit(protocol::Scheme::kLatent));
+  EXPECT_EQ(hello.model_id, codec::wire_model_id(*bundle));
+  EXPECT_NE(hello.model_id, codec::wire_model_id(bundle->encoder));
+  const std::string hex = test::golden_bundle_id_hex();
+  std::uint64_t want = 0;  // the id's bytes in file order, read little-endian
+  for (std::size_t i = 0; i < 8; ++i) {
+    want |= std::stoull(hex.substr(2 * i, 2), nullptr, 16) << (8 * i);
+  }
+  EXPECT_EQ(hello.model_id, want);
+  EXPECT_EQ(hello.latent_channels, 64);
+  EXPECT_EQ(hello.downsample, 8);
 }
 
 TEST(FrameEncoder, Latent_RefusesAThreadCountItCannotPlan) {

@@ -10,3 +10,6 @@ edgegrasp_add_test(edge_fw_codec_bundle_test SOURCES codec_bundle_test.cpp
 # Codec v2's latent bitstream: the header's split, LatentDecoderV2 on the golden streams.
 edgegrasp_add_test(edge_fw_latent_stream_v2_test SOURCES latent_stream_v2_test.cpp
                    LIBS edgegrasp::edge_fw edgegrasp::test_support)
+# Codec v2 on the edge: image → the whole v2 FRAME data, bit for bit; a photo round-trips.
+edgegrasp_add_test(edge_fw_latent_encoder_v2_test SOURCES latent_encoder_v2_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <span>
 
+#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/protocol/message_view.hpp"
@@ -17,10 +18,14 @@ std::uint64_t wire_model_id(const model::ModelFile& m) noexcept;
 // What HELLO says about the LATENT scheme of `m`: the scheme bit (added to the others already
 // set), model_id, latent_channels and downsample. Every robot-side client builds HELLO with it.
 void announce_latent(const model::ModelFile& m, protocol::Hello& hello) noexcept;
+// The same for a codec v2 bundle: model_id is the bundle's id (wire_model_id(bundle), so the
+// server picks the v2 stream layout by it), latent_channels and downsample its encoder's.
+void announce_latent(const CodecBundle& bundle, protocol::Hello& hello) noexcept;
 
 // A LATENT FRAME: the latent's shape (the encoder's latent_shape()), the captured image size, the
 // model's step Δ as `scale`, zero point 0 and the rANS bitstream, viewed where it lies (no copy;
-// valid while `bitstream` is). protocol::encode() puts it on the wire from there.
+// valid while `bitstream` is). protocol::encode() puts it on the wire from there. Codec v2 is the
+// same FRAME with the bundle's encoder as `m` and the whole v2 stream as `bitstream`.
 protocol::FrameView latent_frame_view(const model::ModelFile& m, model::TensorShape latent,
                                       std::int32_t image_h, std::int32_t image_w,
                                       std::span<const std::uint8_t> bitstream,

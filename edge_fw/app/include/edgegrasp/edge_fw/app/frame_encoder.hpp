@@ -1,6 +1,7 @@
 #pragma once
 // One captured RGB image -> the FRAME a scheme puts on the wire (protocol/SPEC.md §5.3):
-//   LATENT  the int8 learned encoder and the rANS coder (the collaborative scheme)
+//   LATENT  the int8 learned encoder and the rANS coder (the collaborative scheme); codec v1 (an
+//           encoder file, per-channel tables) or v2 (a codec bundle: the scale hyperprior)
 //   JPEG    libturbojpeg at a configured quality (edge offloading with compression)
 //   RAW     the pixels as captured (the paper's pure edge offloading)
 // Each encoder is planned once for a fixed image size and reuses its buffers: after the first
@@ -10,6 +11,7 @@
 #include <span>
 #include <string>
 
+#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
@@ -36,6 +38,13 @@ Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile
                                                           std::string name, std::int32_t height,
                                                           std::int32_t width,
                                                           std::uint32_t threads);
+// Codec v2: FRAME data is the v2 stream (codec::LatentEncoderV2: header, ẑ, y), the other FRAME
+// fields as v1's (y's shape, the encoder's Δ, zero point 0). `bundle` must outlive the encoder.
+// Refuses as codec::LatentEncoderV2::create does.
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder_v2(const codec::CodecBundle& bundle,
+                                                             std::string name, std::int32_t height,
+                                                             std::int32_t width,
+                                                             std::uint32_t threads);
 std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width);
 // Refuses with kUnavailable when this build has no libturbojpeg, kInvalidArgument when the
 // quality is not 1..100.

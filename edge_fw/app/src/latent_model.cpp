@@ -1,0 +1,79 @@
+#include "edgegrasp/edge_fw/app/latent_model.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+#include "edgegrasp/edge_fw/model/model_loader.hpp"
+
+namespace edgegrasp::edge_fw::app {
+
+bool selects_codec_v2(const std::string& path, std::span<const std::uint8_t> head) noexcept {
+  constexpr std::string_view kExtension = ".egc";
+  const bool by_name =
+      path.size() >= kExtension.size() &&
+      path.compare(path.size() - kExtension.size(), kExtension.size(), kExtension) == 0;
+  return by_name || codec::looks_like_codec_bundle(head);
+}
+
+std::string latent_model_path(const std::string& models, int point) {
+  const std::string egm = models + "/encoder_" + std::to_string(point) + ".egm";
+  const std::string egc = models + "/codec_" + std::to_string(point) + ".egc";
+  std::error_code ec;
+  if (!std::filesystem::exists(egm, ec) && std::filesystem::exists(egc, ec)) return egc;
+  return egm;
+}
+
+Result<LatentModel> LatentModel::parse(const std::string& path,
+                                       std::span<const std::uint8_t> bytes) {
+  if (selects_codec_v2(path, bytes)) {
+    auto b = codec::parse_codec_bundle(bytes);
+    if (!b) return b.error();
+    return LatentModel(std::move(b).value());
+  }
+  auto m = model::load_model(bytes);
+  if (!m) return m.error();
+  return LatentModel(std::move(m).value());
+}
+
+Result<LatentModel> LatentModel::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in.is_open()) return Error{ErrorCode::kUnreadable, path, "cannot be opened"};
+  const std::vector<std::uint8_t> bytes{std::istreambuf_iterator<char>(in),
+                                        std::istreambuf_iterator<char>()};
+  if (in.bad()) return Error{ErrorCode::kUnreadable, path, "cannot be read"};
+  return parse(path, bytes);
+}
+
+const model::ModelFile& LatentModel::encoder() const noexcept {
+  if (const auto* b = bundle()) return b->encoder;
+  return std::get<model::ModelFile>(file_);
+}
+
+std::uint64_t LatentModel::wire_model_id() const noexcept {
+  if (const auto* b = bundle()) return codec::wire_model_id(*b);
+  return codec::wire_model_id(std::get<model::ModelFile>(file_));
+}
+
+void LatentModel::announce(protocol::Hello& hello) const noexcept {
+  if (const auto* b = bundle()) {
+    codec::announce_latent(*b, hello);
+  } else {
+    codec::announce_latent(std::get<model::ModelFile>(file_), hello);
+  }
+}
+
+Result<std::unique_ptr<FrameEncoder>> LatentModel::make_encoder(std::string name,
+                                                                std::int32_t height,
+                                                                std::int32_t width,
+                                                                std::uint32_t threads) const {
+  if (const auto* b = bundle()) {
+    return make_latent_encoder_v2(*b, std::move(name), height, width, threads);
+  }
+  return make_latent_encoder(std::get<model::ModelFile>(file_), std::move(name), height, width,
+                             threads);
+}
+
+}  // namespace edgegrasp::edge_fw::app
