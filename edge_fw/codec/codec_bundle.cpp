@@ -118,6 +118,10 @@ bool looks_like_codec_bundle(std::span<const std::uint8_t> file) noexcept {
          std::equal(kBundleMagic.begin(), kBundleMagic.end(), file.begin());
 }
 
+bool selects_codec_bundle(std::string_view path, std::span<const std::uint8_t> head) noexcept {
+  return path.ends_with(".egc") || looks_like_codec_bundle(head);
+}
+
 std::uint64_t wire_model_id(const CodecBundle& bundle) noexcept {
   std::uint64_t id = 0;
   for (std::size_t i = 0; i < bundle.model_id.size(); ++i) {

@@ -3,6 +3,9 @@
 //   edgegrasp-encode MODEL.egm IMAGE.ppm OUT.rans
 //   edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH
 // either with --threads N (1..64, default 1): the encoder's worker threads (same bytes for any N).
+// MODEL may be a codec v2 bundle (CODEC.egc, or any file with the bundle magic): OUT is then the
+// whole v2 FRAME data (models/FORMAT.md section 5: the header, ẑ's stream, y's stream), exactly
+// what the edge sends.
 // Prints the latent shape, the byte count and the Isa used on stderr. Exit 0 on success, 1 on a
 // usage error, 2 on bad input (the message names what was wrong).
 #include <cerrno>
@@ -13,7 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_encoder_v2.hpp"
 #include "edgegrasp/edge_fw/io/ppm_file.hpp"
 #include "edgegrasp/edge_fw/model/encoder.hpp"
 #include "edgegrasp/edge_fw/model/model_loader.hpp"
@@ -27,10 +32,22 @@ bool read_all(const char* path, std::vector<std::uint8_t>& out) {
   return true;
 }
 
+// Writes `data` to `path`; false (and says so) if it cannot.
+bool write_all(const char* path, std::span<const std::uint8_t> data) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(data.data()), static_cast<std::streamsize>(data.size()));
+  if (!out) {
+    std::fprintf(stderr, "cannot write %s\n", path);
+    return false;
+  }
+  return true;
+}
+
 int usage() {
   std::fputs(
       "usage: edgegrasp-encode MODEL.egm IMAGE.ppm OUT.rans [--threads N]\n"
-      "       edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH [--threads N]\n",
+      "       edgegrasp-encode MODEL.egm IMAGE.rgb OUT.rans --raw HEIGHT WIDTH [--threads N]\n"
+      "       (MODEL may be a codec v2 bundle, CODEC.egc: OUT is the whole v2 FRAME data)\n",
       stderr);
   return 1;
 }
@@ -71,42 +88,89 @@ bool parse_options(int argc, char** argv, Options& o) {
   return true;
 }
 
+// The image at `path`: a PPM, or with --raw HEIGHT WIDTH bare RGB bytes; false (and says why)
+// if it cannot be read or is not what it should be.
+bool read_image(const char* path, const Options& opt, edgegrasp::edge_fw::io::RgbImage& img) {
+  std::vector<std::uint8_t> bytes;
+  if (!read_all(path, bytes)) {
+    std::fprintf(stderr, "cannot read image %s\n", path);
+    return false;
+  }
+  if (opt.raw_h != nullptr) {
+    long h = 0, w = 0;
+    if (!parse_int(opt.raw_h, 1, 8192, h) || !parse_int(opt.raw_w, 1, 8192, w) ||
+        bytes.size() != static_cast<std::size_t>(h) * static_cast<std::size_t>(w) * 3) {
+      std::fprintf(stderr, "raw image %s is not %s x %s x 3 bytes\n", path, opt.raw_h, opt.raw_w);
+      return false;
+    }
+    img.height = static_cast<std::int32_t>(h);
+    img.width = static_cast<std::int32_t>(w);
+    img.pixels = std::move(bytes);
+    return true;
+  }
+  auto ppm = edgegrasp::edge_fw::io::parse_ppm(bytes);
+  if (!ppm) {
+    std::fprintf(stderr, "image %s refused: %s\n", path, ppm.error().describe().c_str());
+    return false;
+  }
+  img = std::move(*ppm);
+  return true;
+}
+
+// Codec v2: the whole v2 FRAME data of `img` with `bundle`.
+int encode_v2(const edgegrasp::edge_fw::codec::CodecBundle& bundle,
+              const edgegrasp::edge_fw::io::RgbImage& img, long threads, const char* out_path) {
+  using namespace edgegrasp::edge_fw;
+  auto enc = codec::LatentEncoderV2::create(bundle, img.height, img.width, kernels::best_isa(),
+                                            {.threads = static_cast<std::uint32_t>(threads)});
+  if (!enc) {
+    std::fprintf(stderr, "cannot plan the v2 encoder: %s\n", enc.error().describe().c_str());
+    return 2;
+  }
+  const auto data = enc->encode(img.pixels);
+  if (!data) {
+    std::fprintf(stderr, "cannot encode: %s\n", data.error().describe().c_str());
+    return 2;
+  }
+  if (!write_all(out_path, *data)) return 2;
+  const auto s = enc->latent_shape();
+  const auto z = enc->z_shape();
+  std::fprintf(stderr,
+               "%dx%d -> latent %dx%dx%d, z %dx%dx%d -> %zu bytes (v2: z stream %zu B; %s, %u "
+               "threads, %.1f MMAC)\n",
+               img.height, img.width, s.h, s.w, s.c, z.h, z.w, z.c, data->size(), enc->z_bytes(),
+               std::string(kernels::isa_name(enc->encoder().isa())).c_str(),
+               enc->encoder().threads(), static_cast<double>(enc->macs()) / 1e6);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace edgegrasp::edge_fw;
   Options opt;
   if (argc < 4 || !parse_options(argc, argv, opt)) return usage();
-  std::vector<std::uint8_t> image_bytes;
-  const Result<model::ModelFile> loaded = model::load_model_file(argv[1]);
+  std::vector<std::uint8_t> model_bytes;
+  if (!read_all(argv[1], model_bytes)) {
+    std::fprintf(stderr, "model %s refused: %s: cannot be opened\n", argv[1], argv[1]);
+    return 2;
+  }
+  io::RgbImage img;
+  if (codec::selects_codec_bundle(argv[1], model_bytes)) {
+    const Result<codec::CodecBundle> bundle = codec::parse_codec_bundle(model_bytes);
+    if (!bundle) {
+      std::fprintf(stderr, "model %s refused: %s\n", argv[1], bundle.error().describe().c_str());
+      return 2;
+    }
+    if (!read_image(argv[2], opt, img)) return 2;
+    return encode_v2(*bundle, img, opt.threads, argv[3]);
+  }
+  const Result<model::ModelFile> loaded = model::load_model(model_bytes);
   if (!loaded) {
     std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.error().describe().c_str());
     return 2;
   }
-  if (!read_all(argv[2], image_bytes)) {
-    std::fprintf(stderr, "cannot read image %s\n", argv[2]);
-    return 2;
-  }
-  io::RgbImage img;
-  if (opt.raw_h != nullptr) {
-    long h = 0, w = 0;
-    if (!parse_int(opt.raw_h, 1, 8192, h) || !parse_int(opt.raw_w, 1, 8192, w) ||
-        image_bytes.size() != static_cast<std::size_t>(h) * static_cast<std::size_t>(w) * 3) {
-      std::fprintf(stderr, "raw image %s is not %s x %s x 3 bytes\n", argv[2], opt.raw_h,
-                   opt.raw_w);
-      return 2;
-    }
-    img.height = static_cast<std::int32_t>(h);
-    img.width = static_cast<std::int32_t>(w);
-    img.pixels = std::move(image_bytes);
-  } else {
-    auto ppm = io::parse_ppm(image_bytes);
-    if (!ppm) {
-      std::fprintf(stderr, "image %s refused: %s\n", argv[2], ppm.error().describe().c_str());
-      return 2;
-    }
-    img = std::move(*ppm);
-  }
+  if (!read_image(argv[2], opt, img)) return 2;
   auto enc = model::Encoder::create(*loaded, img.height, img.width, kernels::best_isa(),
                                     {.threads = static_cast<std::uint32_t>(opt.threads)});
   if (!enc) {
@@ -125,12 +189,7 @@ int main(int argc, char** argv) {
                  std::string(edgegrasp::entropy::to_string(r.error)).c_str());
     return 2;
   }
-  std::ofstream out(argv[3], std::ios::binary);
-  out.write(reinterpret_cast<const char*>(stream.data()), static_cast<std::streamsize>(r.bytes));
-  if (!out) {
-    std::fprintf(stderr, "cannot write %s\n", argv[3]);
-    return 2;
-  }
+  if (!write_all(argv[3], std::span(stream).first(r.bytes))) return 2;
   const auto s = enc->latent_shape();
   std::fprintf(stderr,
                "%dx%d -> latent %dx%dx%d -> %zu bytes (%s, %u threads, arena %zu B, weights %zu "

@@ -10,14 +10,6 @@
 
 namespace edgegrasp::edge_fw::app {
 
-bool selects_codec_v2(const std::string& path, std::span<const std::uint8_t> head) noexcept {
-  constexpr std::string_view kExtension = ".egc";
-  const bool by_name =
-      path.size() >= kExtension.size() &&
-      path.compare(path.size() - kExtension.size(), kExtension.size(), kExtension) == 0;
-  return by_name || codec::looks_like_codec_bundle(head);
-}
-
 std::string latent_model_path(const std::string& models, int point) {
   const std::string egm = models + "/encoder_" + std::to_string(point) + ".egm";
   const std::string egc = models + "/codec_" + std::to_string(point) + ".egc";
@@ -28,7 +20,7 @@ std::string latent_model_path(const std::string& models, int point) {
 
 Result<LatentModel> LatentModel::parse(const std::string& path,
                                        std::span<const std::uint8_t> bytes) {
-  if (selects_codec_v2(path, bytes)) {
+  if (codec::selects_codec_bundle(path, bytes)) {
     auto b = codec::parse_codec_bundle(bytes);
     if (!b) return b.error();
     return LatentModel(std::move(b).value());

@@ -44,11 +44,12 @@ class LatentModelFiles : public ::testing::Test {
 };
 
 TEST_F(LatentModelFiles, Selection_ByEndingOrMagic) {
-  EXPECT_TRUE(selects_codec_v2("models/codec_v2/codec_1.egc", egm));  // by name (then refused)
-  EXPECT_TRUE(selects_codec_v2("codec_1.bin", egc));                  // by magic
-  EXPECT_FALSE(selects_codec_v2("models/codec/encoder_1.egm", egm));
-  EXPECT_FALSE(selects_codec_v2("x.egc.bak", egm));
-  EXPECT_FALSE(selects_codec_v2("", {}));
+  EXPECT_TRUE(
+      codec::selects_codec_bundle("models/codec_v2/codec_1.egc", egm));  // by name (then refused)
+  EXPECT_TRUE(codec::selects_codec_bundle("codec_1.bin", egc));          // by magic
+  EXPECT_FALSE(codec::selects_codec_bundle("models/codec/encoder_1.egm", egm));
+  EXPECT_FALSE(codec::selects_codec_bundle("x.egc.bak", egm));
+  EXPECT_FALSE(codec::selects_codec_bundle("", {}));
 }
 
 TEST_F(LatentModelFiles, Load_SelectsV1OrV2AndRefusesAMisnamedFile) {

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
@@ -57,6 +58,11 @@ Result<CodecBundle> load_codec_bundle_file(const std::string& path);
 
 // True when `file` starts with the bundle magic (a model file starts with "EGMODEL\0").
 bool looks_like_codec_bundle(std::span<const std::uint8_t> file) noexcept;
+
+// Whether a model file at `path`, whose first bytes are `head`, is to be read as a bundle: the
+// path ends ".egc" or the bytes start with the magic (anything else is an encoder file, v1). The
+// edge app and the encode tool select codec v2 by it.
+bool selects_codec_bundle(std::string_view path, std::span<const std::uint8_t> head) noexcept;
 
 // HELLO's model_id for this bundle: its 8 id bytes read little-endian.
 std::uint64_t wire_model_id(const CodecBundle& bundle) noexcept;

@@ -1,7 +1,8 @@
 #pragma once
 // The LATENT scheme's model as the edge is configured with it: a codec v1 encoder file (`.egm`,
 // models/FORMAT.md section 4) or a codec v2 bundle (`.egc`, section 5). A path ending `.egc`, or a
-// file whose magic is "EGCODEC\0", selects v2; anything else is read as an encoder file. HELLO
+// file whose magic is "EGCODEC\0", selects v2 (codec::selects_codec_bundle); anything else is read
+// as an encoder file. HELLO
 // then names the file's id (the bundle's for v2), and the server picks the stream layout by it.
 #include <cstdint>
 #include <memory>
@@ -16,9 +17,6 @@
 #include "edgegrasp/protocol/messages.hpp"
 
 namespace edgegrasp::edge_fw::app {
-
-// Whether the model at `path`, whose first bytes are `head`, is a codec v2 bundle.
-bool selects_codec_v2(const std::string& path, std::span<const std::uint8_t> head) noexcept;
 
 // The model file of operating point `point` in the folder `models`: encoder_<point>.egm (a v1
 // folder, models/codec), else codec_<point>.egc where that exists (a v2 folder, models/codec_v2);
