@@ -90,9 +90,11 @@ ep::Hello hello(const std::string& device, const ei::CodecModel& m) {
 }
 
 // Codec v2 for the end-to-end tests: the golden bundle (tests/data/codec_v2/bundle.egc, models/
-// FORMAT.md §5) and the Python pipeline's whole v2 FRAME data of a 96 x 128 image
-// (b_96x128.frame.bin). The server pairs the bundle with decoder_0, the v1 point 0's graph
-// (C = 64, f = 8 match: these tests check the path, not the picture).
+// FORMAT.md §5: the random golden encoder, h_a, h_s, the scale tables). The server pairs it with
+// decoder_0, the v1 point 0's graph (C = 64, f = 8 match: these tests check the path, not the
+// picture). A v2 robot's frames: the edge firmware's own v2 encoder (edgegrasp-encode with the
+// bundle) on the photo, and the Python pipeline's whole v2 FRAME data of a 96 x 128 image
+// (b_96x128.frame.bin).
 const std::string kV2 = kSrc + "/tests/data/codec_v2/";
 const std::string kV2Bundle = kV2 + "bundle.egc";
 
@@ -100,7 +102,27 @@ std::vector<std::string> v2_codec_args() {
   return {"--codec", kV2Bundle + "=" + (EDGEGRASP_HAS_TORCH ? kDecoderPt : kDecoderOnnx)};
 }
 
-ep::Frame v2_frame(const ei::CodecModel& m) {
+const std::vector<std::uint8_t>& captured_latent_v2() {
+  static const std::vector<std::uint8_t> bytes = [] {
+    const auto out = (work_dir() / "photo.v2").string();
+    const auto [rc, log] = run_capture(std::string(EDGEGRASP_ENCODE_BIN) + " " + kV2Bundle + " " +
+                                       kPhoto + " " + out + " --raw 240 320");
+    if (rc != 0) throw std::runtime_error("edgegrasp-encode (v2) failed: " + log);
+    return read_bytes(out);
+  }();
+  return bytes;
+}
+
+// The edge encoder's v2 frame of the 240 x 320 photo.
+ep::Frame v2_photo_frame(const ei::CodecModel& m) {
+  auto f = latent_frame(m);
+  f.scale = m.latent_step;
+  f.data = captured_latent_v2();
+  return f;
+}
+
+// The Python pipeline's v2 frame of a 96 x 128 image.
+ep::Frame v2_golden_frame(const ei::CodecModel& m) {
   ep::Frame f;
   f.scheme = ep::Scheme::kLatent;
   f.channels = m.latent_channels;
@@ -238,10 +260,12 @@ TEST(E2E, Tls_IndependentClientsWithoutValidCertificateRefused) {
   EXPECT_EQ(server.terminate(), 0) << server.log();
 }
 
-// Given one server holding codec point 0 (v1 model file) and a v2 bundle, when a v1 robot and a
-// v2 robot send latents at the same time over TLS, then each gets GRASPS for every frame (each
-// decoded with its own model's layout); when the v2 robot then sends a corrupt v2 stream, it gets
-// ERROR bad_field and its connection is closed, and the v1 robot is still served.
+// Given one server holding codec point 0 (v1 model file) and a v2 bundle, when a v1 robot (the
+// edge's v1 encoder on the photo) and a v2 robot (the edge's v2 encoder on the photo, and the
+// Python pipeline's frame of another size) send latents at the same time over TLS, then each gets
+// GRASPS for every frame (each decoded with its own model's layout); when the v2 robot then sends
+// a corrupt v2 stream, it gets ERROR bad_field and its connection is closed, and the v1 robot is
+// still served.
 TEST(E2E, LatentsV1AndV2_OneServerServesBothRobotsAtOnce) {
   const auto v1 = ei::load_codec_model(kEgm);
   const auto v2 = ei::load_codec_model(kV2Bundle);
@@ -255,8 +279,9 @@ TEST(E2E, LatentsV1AndV2_OneServerServesBothRobotsAtOnce) {
   const auto ack2 = c2.hello(hello("robot-2", v2));
   ASSERT_EQ(ack2.status, ep::ErrorCode::kOk) << ack2.reason;
   std::atomic<int> answered{0};
-  const auto robot = [&](el::Connection& c, const ep::Frame& frame, std::uint16_t w) {
-    for (int i = 0; i < 3; ++i) {
+  const auto robot = [&](el::Connection& c, const std::vector<ep::Frame>& frames) {
+    for (int i = 0; i < 4; ++i) {
+      const auto& frame = frames[static_cast<std::size_t>(i) % frames.size()];
       const auto seq = c.send(frame);
       const auto m = c.receive();
       ASSERT_TRUE(m.has_value());
@@ -264,17 +289,22 @@ TEST(E2E, LatentsV1AndV2_OneServerServesBothRobotsAtOnce) {
       ASSERT_NE(g, nullptr) << ep::to_string(ep::type_of(m->message));
       EXPECT_EQ(g->frame_seq, seq);
       EXPECT_GT(g->decode_us, 0U);
-      for (const auto& grasp : g->grasps) EXPECT_LE(grasp.object.x1, static_cast<float>(w));
+      for (const auto& grasp : g->grasps) {
+        EXPECT_LE(grasp.object.x1, static_cast<float>(frame.image_width));
+        EXPECT_LE(grasp.object.y1, static_cast<float>(frame.image_height));
+      }
       ++answered;
     }
   };
-  std::thread r1([&] { robot(c1, latent_frame(v1), kW); });
-  std::thread r2([&] { robot(c2, v2_frame(v2), 128); });
+  // The edge's v2 stream is not the v1 one: the server could not take one for the other.
+  ASSERT_NE(captured_latent_v2(), captured_latent());
+  std::thread r1([&] { robot(c1, {latent_frame(v1)}); });
+  std::thread r2([&] { robot(c2, {v2_photo_frame(v2), v2_golden_frame(v2)}); });
   r1.join();
   r2.join();
-  EXPECT_EQ(answered.load(), 6);
+  EXPECT_EQ(answered.load(), 8);
 
-  auto corrupt = v2_frame(v2);
+  auto corrupt = v2_photo_frame(v2);
   corrupt.data[corrupt.data.size() - 5] ^= 0x33;  // inside the y stream
   c2.send(corrupt);
   const auto err = c2.receive();
