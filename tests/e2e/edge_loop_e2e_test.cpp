@@ -25,7 +25,8 @@ const std::string kSrc = EDGEGRASP_SOURCE_DIR;
 // The edge as a child process; its JSON log goes to a file, stderr to another.
 class EdgeProcess {
  public:
-  EdgeProcess(std::uint16_t port, const std::string& name, std::vector<std::string> extra) {
+  EdgeProcess(std::uint16_t port, const std::string& name, std::vector<std::string> extra,
+              const std::string& device = "robot-1") {
     const auto& pki = edgegrasp::test_support::test_pki_dir();
     log_ = work_dir() / (name + ".jsonl");
     err_ = work_dir() / (name + ".err");
@@ -35,11 +36,11 @@ class EdgeProcess {
                                      "--ca",
                                      pki + "/ca.crt",
                                      "--cert",
-                                     pki + "/devices/robot-1.crt",
+                                     pki + "/devices/" + device + ".crt",
                                      "--key",
-                                     pki + "/devices/robot-1.key",
+                                     pki + "/devices/" + device + ".key",
                                      "--device",
-                                     "robot-1",
+                                     device,
                                      "--models",
                                      kSrc + "/models/codec",
                                      "--calibration",
@@ -233,4 +234,56 @@ TEST(EdgeLoopE2E, ServerKilled_EdgeReconnectsAndResumes) {
   ASSERT_EQ(summary.size(), 1u);
   EXPECT_EQ(summary[0].at("signal"), true);
   EXPECT_GE(summary[0].at("connects").get<int>(), 2);
+}
+
+// Given one server holding codec point 1 (v1) and a v2 bundle (tests/data/codec_v2/bundle.egc,
+// paired with point 1's decoder graph: C = 64 and f = 8 match; this checks the path, not the
+// picture), when a v1 edge and a v2 edge (--model the bundle: its HELLO names the bundle's id and
+// its LATENT frames are v2 streams) run the LATENT scheme at the same time, then the frames both
+// send are answered (or dropped by latest-frame-wins) and both exit 0 after BYE.
+TEST(EdgeLoopE2E, V1AndV2Edges_OneServerAnswersBoth) {
+  const bool torch = EDGEGRASP_HAS_TORCH;
+  const std::string bundle = kSrc + "/tests/data/codec_v2/bundle.egc";
+  ServerProcess server(
+      {"--codec", bundle + "=" + kSrc + "/models/codec/decoder_1" + (torch ? ".pt" : ".onnx")},
+      {1});
+  const std::vector<std::string> common = {"--scheme",
+                                           "latent",
+                                           "--frames",
+                                           "6",
+                                           "--objects",
+                                           "1-3",
+                                           "--max-age-ms",
+                                           "60000",
+                                           "--answer-timeout-ms",
+                                           "120000"};
+  auto v1_args = common;
+  v1_args.insert(v1_args.end(), {"--point", "1"});
+  auto v2_args = common;
+  v2_args.insert(v2_args.end(), {"--model", bundle});
+  EdgeProcess v1(server.port(), "mixed-v1", v1_args, "robot-1");
+  EdgeProcess v2(server.port(), "mixed-v2", v2_args, "robot-2");
+  ASSERT_EQ(v1.wait(240s), 0) << v1.stderr_text();
+  ASSERT_EQ(v2.wait(240s), 0) << v2.stderr_text();
+  for (const EdgeProcess* edge : {&v1, &v2}) {
+    const auto lines = edge->lines();
+    const auto summary = events(lines, "summary");
+    ASSERT_EQ(summary.size(), 1u) << edge->stderr_text();
+    // Frames captured before TLS is up are not sent (LATENT only); every frame sent is answered
+    // or, superseded by the edge's next one while it waited (latest frame wins), dropped by the
+    // server; none timed out and none failed.
+    const auto& s = summary[0];
+    EXPECT_GE(s.at("answered").get<int>(), 3) << s.dump();
+    EXPECT_EQ(s.at("answered").get<int>() + s.at("dropped").get<int>(), s.at("sent").get<int>())
+        << s.dump();
+    EXPECT_EQ(s.at("timed_out").get<int>(), 0) << s.dump();
+    EXPECT_TRUE(events(lines, "server_error").empty()) << edge->stderr_text();
+    for (const auto& f : events(lines, "frame")) {
+      if (f.at("scheme") == "LATENT") {
+        EXPECT_GT(f.at("bytes").get<int>(), 0) << f.dump();
+      }
+    }
+  }
+  const auto log = server.log();
+  EXPECT_NE(log.find("(v2 bundle"), std::string::npos) << log;
 }
