@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -18,10 +19,11 @@ namespace {
 using Bytes = std::vector<std::uint8_t>;
 
 Bytes stream_v2(const Bytes& z, const Bytes& y) {
+  // Sized once, then filled (GCC 12 -O3 warns, wrongly, on growing a vector from the header).
   const auto h = latent_stream_v2_header(static_cast<std::uint32_t>(z.size()));
-  Bytes d(h.begin(), h.end());
-  d.insert(d.end(), z.begin(), z.end());
-  d.insert(d.end(), y.begin(), y.end());
+  Bytes d(h.size() + z.size() + y.size());
+  const auto at = std::copy(h.begin(), h.end(), d.begin());
+  std::copy(y.begin(), y.end(), std::copy(z.begin(), z.end(), at));
   return d;
 }
 
