@@ -2,6 +2,8 @@
 
 Gaussian window 11, σ 1.5, K1 0.01, K2 0.03, data range 1. MS-SSIM uses the standard five weights;
 images too small for five scales use as many as fit (smallest scale ≥ 11 px), weights renormalised.
+MS-SSIM on luma (the usual convention of codec papers) is the same MS-SSIM on BT.601 Y' =
+0.299 R + 0.587 G + 0.114 B, computed in floating point from the uint8 RGB values (not rounded).
 """
 
 from __future__ import annotations
@@ -62,13 +64,27 @@ def psnr_u8(a: np.ndarray, b: np.ndarray) -> float:
     return float("inf") if mse == 0 else 10 * np.log10(255.0**2 / mse)
 
 
+_BT601 = (0.299, 0.587, 0.114)
+
+
+def luma(rgb: np.ndarray) -> np.ndarray:
+    """BT.601 Y' of a uint8 RGB [H, W, 3] image: float64 [H, W] on the [0, 255] scale."""
+    if rgb.ndim != 3 or rgb.shape[2] != 3:
+        raise ValueError(f"rgb: expected [H, W, 3], got shape {rgb.shape}")
+    return rgb.astype(np.float64) @ np.array(_BT601)
+
+
 def to_tensor(rgb: np.ndarray) -> torch.Tensor:
     return torch.tensor(np.ascontiguousarray(rgb), dtype=torch.float64).permute(2, 0, 1)[None] / 255.0
 
 
 def quality_u8(ref: np.ndarray, test: np.ndarray) -> dict:
-    """PSNR, SSIM, MS-SSIM of two uint8 RGB images."""
+    """PSNR, SSIM, MS-SSIM (RGB) and MS-SSIM on luma (BT.601 Y') of two uint8 RGB images."""
+    if ref.shape != test.shape:
+        raise ValueError(f"test: shape {test.shape} differs from ref's {ref.shape}")
     a, b = to_tensor(ref), to_tensor(test)
+    ya = torch.from_numpy(luma(ref))[None, None] / 255.0
+    yb = torch.from_numpy(luma(test))[None, None] / 255.0
     with torch.no_grad():
         return {"psnr": psnr_u8(ref, test), "ssim": float(ssim(a, b)[0]),
-                "ms_ssim": float(ms_ssim(a, b)[0])}
+                "ms_ssim": float(ms_ssim(a, b)[0]), "ms_ssim_luma": float(ms_ssim(ya, yb)[0])}
