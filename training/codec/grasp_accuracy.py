@@ -10,6 +10,10 @@ reconstructs the image; JPEG (libjpeg-turbo, optimized Huffman) is searched to t
 budget (±5 %). The C++ evaluator (`edgegrasp-eval-grasps`: the server's LibTorch detector graphs +
 `edgegrasp::detect`, rectangle metric) then scores the original, every reconstruction and every
 JPEG. Writes results.json, table.md and accuracy.png.
+
+A models folder whose manifest.json says "codec": "v2" (models/codec_v2) runs the v2 path instead:
+pipeline_v2.encode of the point's bundle (bytes = the whole v2 FRAME data) → pipeline_v2.decode
+(evaluate.load_codec, shared with the RD evaluation).
 """
 
 from __future__ import annotations
@@ -28,8 +32,9 @@ import torch
 from training.common import eval_grasps
 from training.common.report import write_report
 
-from . import baselines, pipeline
-from .model_file import read_model
+from . import baselines
+from .evaluate import codec_version, load_codec
+
 
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:
     files = sorted(folder.rglob("pcd*r.png"))[:limit]  # rendered sets are chunked
@@ -61,9 +66,11 @@ def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: st
     binary = eval_grasps.find_evaluator()
     manifest = json.load(open(os.path.join(models_dir, "manifest.json")))
     ops = [p for p in manifest["operating_points"] if points is None or p["index"] in points]
-    loaded = [(p, read_model(open(os.path.join(models_dir, p["encoder"]), "rb").read()),
-               torch.jit.load(os.path.join(models_dir, p["decoder_torchscript"]))) for p in ops]
-    results = {"models": models_dir, "detector": detector, "sets": {}}
+    if not ops:
+        raise ValueError(f"--points {points}: no such operating point in {models_dir}/manifest.json")
+    loaded = [(p, *load_codec(models_dir, manifest, p)[:2]) for p in ops]
+    results = {"models": models_dir, "codec": codec_version(manifest), "detector": detector,
+               "sets": {}}
     for set_name, folder, limit in sets:
         files = scenes(folder, limit)
         dirs = {"original": work / set_name / "original"}
@@ -81,10 +88,9 @@ def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: st
                 copy_labels(f, d)
             shutil.copy(f, dirs["original"] / f.name)
             sizes["original"].append(raw)
-            for p, model, dec in loaded:
-                stream, hw = pipeline.encode(model, rgb)
-                write_rgb(dirs[f"point{p['index']}"] / f.name,
-                          pipeline.decode(model, dec, stream, hw, rgb.shape[:2]))
+            for p, encode, decode in loaded:
+                stream, hw = encode(rgb)
+                write_rgb(dirs[f"point{p['index']}"] / f.name, decode(stream, hw, rgb.shape[:2]))
                 sizes[f"point{p['index']}"].append(len(stream))
                 coded, ok = baselines.at_budget("jpeg", rgb, len(stream))
                 write_rgb(dirs[f"jpeg@point{p['index']}"] / f.name, coded.decoded)
@@ -104,6 +110,7 @@ def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: st
 
 def table_md(res: dict) -> str:
     lines = []
+    name = "codec v2 point" if res.get("codec") == "v2" else "codec point"
     for set_name, s in res["sets"].items():
         lines += [f"### {set_name} ({s['images']} held-out images)", "",
                   "| input | bytes/frame | % of raw RGB | image-wise top-1 | per object | "
@@ -116,7 +123,7 @@ def table_md(res: dict) -> str:
             r = s["rows"][f"point{p['index']}"]
             j = s["rows"][f"jpeg@point{p['index']}"]
             miss = f" ({j['budget_misses']} off ±5 %)" if j["budget_misses"] else ""
-            lines.append(f"| codec point {p['index']} (Δ {p['delta']}) | {r['bytes']:.0f} | "
+            lines.append(f"| {name} {p['index']} (Δ {p['delta']}) | {r['bytes']:.0f} | "
                          f"{r['byte_ratio_percent']:.3f} | {r['top1']:.1f} % ({r['top1_n']}) | "
                          f"{r['per_object']:.1f} % ({r['per_object_n']}) | {j['top1']:.1f} %{miss} | "
                          f"{j['per_object']:.1f} % |")
@@ -131,7 +138,8 @@ def plot(res: dict, path: str) -> None:
     fig, axes = plt.subplots(1, len(res["sets"]), figsize=(6 * len(res["sets"]), 4), squeeze=False)
     for ax, (set_name, s) in zip(axes[0], res["sets"].items()):
         metric = "top1" if "single" in set_name else "per_object"
-        for prefix, label, style in (("point", "learned codec (ours)", "o-"),
+        ours = "learned codec v2 (ours)" if res.get("codec") == "v2" else "learned codec (ours)"
+        for prefix, label, style in (("point", ours, "o-"),
                                      ("jpeg@point", "JPEG at equal bytes", "s--")):
             xs = [s["rows"][f"{prefix}{p['index']}"]["byte_ratio_percent"] for p in res["points"]]
             ys = [s["rows"][f"{prefix}{p['index']}"][metric] for p in res["points"]]

@@ -28,4 +28,35 @@ def test_tiny_run_scores_original_codec_and_jpeg_at_equal_bytes(tmp_path):
         assert int(r["per_object_n"].split("/")[1]) >= 4  # 2-3 objects per scene
     table = (tmp_path / "table.md").read_text()
     assert "| codec point 0" in table and "| original (raw RGB) |" in table
+    assert res["codec"] == "v1"
     assert (tmp_path / "accuracy.png").stat().st_size > 1000
+
+
+V2_MODELS = os.path.join(os.path.dirname(__file__), "..", "..", "..", "models", "codec_v2")
+
+
+def _v2_available():
+    try:
+        from training.codec import bundle, pipeline_v2  # noqa: F401
+    except ImportError:
+        return False
+    return os.path.exists(os.path.join(V2_MODELS, "manifest.json"))
+
+
+@pytest.mark.skipif(not _v2_available(), reason="pipeline_v2/bundle or models/codec_v2 not there yet")
+def test_tiny_run_through_the_v2_codec(tmp_path):
+    assert grasp_accuracy.main(["--tiny", "--models", V2_MODELS, "--out", str(tmp_path),
+                                "--threads", "1"]) == 0
+    res = json.load(open(tmp_path / "results.json"))
+    assert res["codec"] == "v2"
+    rows = res["sets"]["tiny"]["rows"]
+    assert set(rows) == {"original", "point0", "jpeg@point0"}
+    assert 0 < rows["point0"]["bytes"] < rows["original"]["bytes"] / 10
+    assert rows["point0"]["top1_n"].endswith("/2")
+    assert "| codec v2 point 0" in (tmp_path / "table.md").read_text()
+
+
+def test_unknown_points_are_refused(tmp_path):
+    with pytest.raises(ValueError, match="points"):
+        grasp_accuracy.run(os.path.join(os.path.dirname(V2_MODELS), "codec"), [], "models/detector",
+                           tmp_path, points=[99])
