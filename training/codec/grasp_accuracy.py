@@ -23,6 +23,7 @@ import json
 import os
 import pathlib
 import shutil
+import sys
 import tempfile
 
 import cv2
@@ -183,6 +184,8 @@ def main(argv=None) -> int:
                 sets.append((pathlib.Path(name).name, folder, int(count)))
             points = [int(p) for p in args.points.split(",")] if args.points else None
         res = run(args.models, sets, args.detector, work / "images", points)
+        res["command"] = "python3 -m training.codec.grasp_accuracy " + " ".join(
+            argv if argv is not None else sys.argv[1:])
     finally:
         shutil.rmtree(work, ignore_errors=True)
     md = table_md(res)

@@ -1,18 +1,28 @@
-"""Render models/codec/MODEL_CARD.md from what was measured: the export manifest, the training
-log and (if present) the evaluation results. Nothing in the card is typed in by hand.
+"""Render models/codec/MODEL_CARD.md (v1) or models/codec_v2/MODEL_CARD.md (v2) from what was
+measured: the export manifest, the training log and the evaluation results. Nothing in the card
+is typed in by hand.
 
     /usr/bin/python3 -m training.codec.model_card --models models/codec \\
         --log training/checkpoints/codec/train_log.csv [--eval models/codec/eval_240x320]
+    /usr/bin/python3 -m training.codec.model_card --models models/codec_v2 \\
+        --eval models/codec_v2/eval_unseen_240x320 --eval models/codec_v2/eval_unseen_150x210 \\
+        --v1-eval models/codec/eval_unseen_240x320 --v1-eval models/codec/eval_unseen_150x210 \\
+        --grasp models/codec_v2/grasp_accuracy [--log training/checkpoints/codec_v2/train_log.csv]
+
+A v2 manifest ("codec": "v2") renders the v2 card, which needs every input: the v2 and the v1
+evaluation on the unseen photos (photos.UNSEEN) at both V2_SIZES, and a grasp accuracy run with a
+clutter set; a missing or mismatched input is refused (CardInputError naming it), never skipped.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import hashlib
 import json
 import os
 
-from .photos import TEST, TRAIN
+from .photos import TEST, TRAIN, UNSEEN, UNSEEN_SOURCE, WIDER, WIDER_SIDE
 
 CARD_HEAD = """# Learned codec — model card
 
@@ -123,16 +133,285 @@ def export_section(manifest: dict) -> str:
     return "\n".join(out) + "\n"
 
 
+# ---------------------------------------------------------------------------------------------
+# Codec v2 (models/codec_v2): the card compares v2 with v1 on the unseen photos.
+
+V2_SIZES = ((240, 320), (150, 210))  # H×W: the issue's 320×240 and 210×150 (W×H)
+BASELINES = ("jpeg", "webp", "jpeg2000", "avif")
+BD_METRICS = (("psnr", "PSNR"), ("ms_ssim", "MS-SSIM (RGB)"), ("ms_ssim_luma", "MS-SSIM (Y')"))
+# (metric, anchor, the BD-rate (%) must be ≤ this): issue #16's targets, over 0.1–0.5 bpp.
+V2_TARGETS = (("ms_ssim_luma", "avif", -15.0), ("ms_ssim_luma", "webp", -30.0), ("psnr", "webp", 0.0))
+TARGET_WINDOW = [0.1, 0.5]
+GRASP_RATIO_PERCENT = 1.0  # codec bytes ≤ 1 % of raw RGB …
+GRASP_POINTS = 1.0  # … within 1 point of the original image's accuracy
+
+
+class CardInputError(ValueError):
+    """A card input is missing or is not what the card needs (the message names it)."""
+
+
+def _need(cond: bool, what: str) -> None:
+    if not cond:
+        raise CardInputError(what)
+
+
+def _load_json(path: str, what: str) -> dict:
+    _need(os.path.exists(path), f"{what}: {path} does not exist")
+    try:
+        return json.load(open(path))
+    except json.JSONDecodeError as e:
+        raise CardInputError(f"{what}: {path} is not JSON ({e})") from None
+
+
+def load_evals(folders: list[str], codec: str, what: str) -> dict[tuple[int, int], dict]:
+    """{(H, W): results} of evaluate.py folders, one per V2_SIZES, all on the unseen photos."""
+    out: dict[tuple[int, int], dict] = {}
+    for folder in folders:
+        res = _load_json(os.path.join(folder, "results.json"), what)
+        for key in ("size_hw", "operating_points", "bd_rate_percent", "baseline_curves"):
+            _need(key in res, f"{what}: {folder}/results.json has no {key!r}")
+        hw = tuple(res["size_hw"] or ())
+        _need(hw in V2_SIZES, f"{what}: {folder} size_hw {list(hw)} is not one of "
+              f"{[list(s) for s in V2_SIZES]}")
+        _need(hw not in out, f"{what}: two folders at size {list(hw)}")
+        _need(res.get("codec", "v1") == codec, f"{what}: {folder} codec is {res.get('codec', 'v1')!r}, "
+              f"not {codec!r}")
+        _need(res.get("source") == UNSEEN_SOURCE,
+              f"{what}: {folder} source is {res.get('source')!r}, not the unseen photos ({UNSEEN_SOURCE})")
+        _need(res.get("bd_window_bpp") == TARGET_WINDOW,
+              f"{what}: {folder} bd_window_bpp {res.get('bd_window_bpp')} is not {TARGET_WINDOW}")
+        _need(sorted(res["images"]) == sorted(n for _, n in UNSEEN),
+              f"{what}: {folder} images are not the whole unseen set ({len(UNSEEN)} photos)")
+        for c in BASELINES:
+            for m, _ in BD_METRICS:
+                _need(f"{m}_vs_{c}" in res["bd_rate_percent"],
+                      f"{what}: {folder} bd_rate_percent has no {m}_vs_{c!r}")
+        for p in res["operating_points"]:
+            _need("ms_ssim_luma" in p["mean"], f"{what}: {folder} point {p['index']} has no ms_ssim_luma")
+        out[hw] = res | {"_folder": folder}
+    for hw in V2_SIZES:
+        _need(hw in out, f"{what}: no evaluation at {hw[0]}x{hw[1]} (HxW)")
+    return out
+
+
+def check_manifest_v2(models_dir: str) -> dict:
+    """The v2 manifest, every point's bundle present with the manifest's SHA-256; the bundles'
+    sizes are measured into each point as "_bundle_bytes"."""
+    manifest = _load_json(os.path.join(models_dir, "manifest.json"), "manifest")
+    _need(manifest.get("codec") == "v2", f"manifest: codec {manifest.get('codec')!r} is not 'v2'")
+    _need(bool(manifest.get("operating_points")), "manifest: no operating_points")
+    _need(any("macs" in k for k in manifest), "manifest: no edge MAC count (a '*macs*' field)")
+    for p in manifest["operating_points"]:
+        for key in ("index", "delta", "model_id", "bundle", "bundle_sha256", "decoder_torchscript"):
+            _need(key in p, f"manifest: operating point {p.get('index')} has no {key!r}")
+        path = os.path.join(models_dir, p["bundle"])
+        _need(os.path.exists(path), f"manifest: point {p['index']} bundle {path} does not exist")
+        data = open(path, "rb").read()
+        _need(hashlib.sha256(data).hexdigest() == p["bundle_sha256"],
+              f"manifest: point {p['index']} bundle_sha256 does not match {path}")
+        p["_bundle_bytes"] = len(data)
+    return manifest
+
+
+def clutter_set(grasp: dict) -> tuple[str, dict]:
+    names = [n for n in grasp.get("sets", {}) if "clutter" in n]
+    _need(len(names) == 1, f"grasp: expected one clutter set in sets, found {names or 'none'}")
+    return names[0], grasp["sets"][names[0]]
+
+
+def _pct(v) -> str:
+    return "n/a" if v is None else f"{v:+.1f} %"
+
+
+def v2_head(manifest: dict) -> str:
+    args = manifest.get("train_args") or {}
+    scenes = args.get("scenes", "(count not in the manifest)")
+    renders = args.get("renders", "(count not in the manifest)")
+    macs = [(k, v) for k, v in manifest.items() if "macs" in k]
+    out = ["# Learned codec v2 (scale hyperprior) — model card", "",
+           "Generated by `python3 -m training.codec.model_card`; every figure below is read from the "
+           "measured files named next to it (the export manifest, `training.codec.evaluate` and "
+           "`training.codec.grasp_accuracy` results). Formats: `models/FORMAT.md` section 5 (the v2 "
+           "bundle `.egc` and the v2 latent bitstream), section 2 (decoder I/O).", "",
+           "## Data", "",
+           f"- Training photos: v1's {len(TRAIN)} (photos.TRAIN: {', '.join(n for _, n in TRAIN)}); the "
+           f"wider set photos.WIDER, ukui-wallpapers ({len(WIDER)}: {', '.join(n for _, n in WIDER)}; "
+           f"long side scaled to {WIDER_SIDE} px); synthetic grasp scenes (`edgegrasp-scenes`, "
+           f"training seeds of photos.SCENE_SETS, {scenes}); rendered training views of "
+           f"training/render (complete views only, at most {renders}).",
+           f"- Held-out evaluation photos (never trained on, a source no codec trains on): "
+           f"photos.UNSEEN, {len(UNSEEN)} photos from {UNSEEN_SOURCE}: {', '.join(n for _, n in UNSEEN)}. "
+           "Each is scaled (INTER_AREA) by the smallest factor that covers the frame and centre-cropped "
+           "to it (no distortion).", "",
+           "## Shipped operating points (measured from the files in this folder)", "",
+           f"Checkpoint `{manifest.get('checkpoint')}`, step {manifest.get('step')}, "
+           f"{float(manifest.get('train_wall_s') or 0) / 60:.1f} min of training.", "",
+           "| k | Δ | model id | bundle | bundle bytes | SHA-256 | decoder |", "|---|---|---|---|---|---|---|"]
+    for p in manifest["operating_points"]:
+        out.append(f"| {p['index']} | {p['delta']} | `{p['model_id']}` | `{p['bundle']}` | "
+                   f"{p['_bundle_bytes']} | `{p['bundle_sha256'][:16]}…` | `{p['decoder_torchscript']}` |")
+    out += ["", "Edge compute (from the manifest):", "", "| field | MAC |", "|---|---|"]
+    out += [f"| `{k}` | {v:,} |" if isinstance(v, int) else f"| `{k}` | {v} |" for k, v in macs]
+    return "\n".join(out) + "\n"
+
+
+def _equal_bytes_rows(res: dict, label: str) -> list[str]:
+    rows = []
+    for p in res["operating_points"]:
+        m = p["mean"]
+        rows.append(f"| {label} {p['index']} | {p['delta']} | {m['bytes']:.0f} | {m['bpp']:.3f} | "
+                    f"**{label}** | {m['psnr']:.2f} | {m['ms_ssim']:.4f} | {m['ms_ssim_luma']:.4f} | — |")
+        for c in BASELINES:
+            b = p["baselines_at_equal_bytes"][c]
+            rows.append(f"| | | {b['bytes']:.0f} | {b['bpp']:.3f} | {c} | {b['psnr']:.2f} | "
+                        f"{b['ms_ssim']:.4f} | {b['ms_ssim_luma']:.4f} | "
+                        f"{'yes' if b['all_within_5pct'] else 'NO (closest size)'} |")
+    return rows
+
+
+def v2_eval_section(v2: dict, v1: dict, models_rel) -> str:
+    out = ["## Rate–distortion on the unseen photos: v2 and v1 against JPEG, WebP, JPEG 2000, AVIF", ""]
+    any_res = v2[V2_SIZES[0]]
+    out += [f"BD-rate: {any_res['bd_interpolation']}. Negative = fewer bytes than the anchor at "
+            "equal quality. Our bytes are the whole FRAME LATENT data (v2: header, ẑ and y streams).", ""]
+    for hw in V2_SIZES:
+        a, b = v2[hw], v1[hw]
+        out += [f"### {hw[1]}×{hw[0]} (W×H), {len(a['images'])} photos", "",
+                f"v2: `{a.get('command', 'python3 -m training.codec.evaluate')}` ({a.get('wall_s')} s; "
+                f"plot `{models_rel(a['_folder'])}/rd.png`)  ",
+                f"v1: `{b.get('command', 'python3 -m training.codec.evaluate')}` ({b.get('wall_s')} s; "
+                f"plot `{models_rel(b['_folder'])}/rd.png`)", "",
+                "BD-rate, 0.1–0.5 bpp:", "",
+                "| anchor | " + " | ".join(f"{lab} v2 | {lab} v1" for _, lab in BD_METRICS) + " |",
+                "|---|" + "---|" * (2 * len(BD_METRICS))]
+        for c in BASELINES:
+            out.append(f"| {c} | " + " | ".join(
+                f"{_pct(a['bd_rate_percent'][f'{m}_vs_{c}'])} | {_pct(b['bd_rate_percent'][f'{m}_vs_{c}'])}"
+                for m, _ in BD_METRICS) + " |")
+        out += ["", "Equal bytes (means over the photos; baselines searched to our bytes ±5 %):", "",
+                "| point | Δ | bytes | bpp | codec | PSNR dB | MS-SSIM | MS-SSIM (Y') | within ±5 % |",
+                "|---|---|---|---|---|---|---|---|---|"]
+        out += _equal_bytes_rows(a, "v2") + _equal_bytes_rows(b, "v1")
+        out.append("")
+    return "\n".join(out) + "\n"
+
+
+def grasp_target(grasp: dict) -> list[dict]:
+    """Per accuracy kind on the clutter set: the best codec point at ≤ 1 % of raw bytes and whether
+    it is within 1 point of the original image."""
+    _, s = clutter_set(grasp)
+    rows = s["rows"]
+    _need("original" in rows, "grasp: clutter set has no 'original' row")
+    out = []
+    for kind, label in (("top1", "image-wise top-1"), ("per_object", "per object")):
+        small = [(k, r) for k, r in rows.items() if k.startswith("point")
+                 and r["byte_ratio_percent"] <= GRASP_RATIO_PERCENT]
+        best = max(small, key=lambda kr: kr[1][kind], default=None)
+        orig = rows["original"][kind]
+        out.append({"kind": label, "original": orig, "point": best[0] if best else None,
+                    "ratio": best[1]["byte_ratio_percent"] if best else None,
+                    "value": best[1][kind] if best else None,
+                    "met": best is not None and best[1][kind] >= orig - GRASP_POINTS})
+    return out
+
+
+def v2_targets_section(v2: dict, grasp: dict) -> str:
+    out = ["## Targets (issue #16) against what was measured", "",
+           "| target | size (W×H) / set | measured | met |", "|---|---|---|---|"]
+    labels = dict(BD_METRICS)
+    for m, anchor, limit in V2_TARGETS:
+        for hw in V2_SIZES:
+            v = v2[hw]["bd_rate_percent"][f"{m}_vs_{anchor}"]
+            met = "n/a (curves do not overlap)" if v is None else ("yes" if v <= limit else "**no**")
+            out.append(f"| {labels[m]} BD-rate vs {anchor} ≤ {limit:g} % (0.1–0.5 bpp) | "
+                       f"{hw[1]}×{hw[0]} | {_pct(v)} | {met} |")
+    name, s = clutter_set(grasp)
+    raw = f"{s['images']} scenes, raw {s['rows']['original']['bytes']:.0f} B"
+    for t in grasp_target(grasp):
+        measured = ("no point at ≤ 1 % of raw bytes" if t["point"] is None else
+                    f"{t['point']} at {t['ratio']:.3f} % of raw: {t['value']:.1f} % vs original "
+                    f"{t['original']:.1f} %")
+        out.append(f"| grasp accuracy ({t['kind']}, {name}) at ≤ {GRASP_RATIO_PERCENT:g} % of raw bytes "
+                   f"within {GRASP_POINTS:g} point of the original | {raw} | {measured} | "
+                   f"{'yes' if t['met'] else '**no**'} |")
+    return "\n".join(out) + "\n"
+
+
+def v2_grasp_section(grasp: dict, folder: str, models_rel) -> str:
+    from .grasp_accuracy import table_md
+
+    _need(grasp.get("codec") == "v2", f"grasp: {folder} codec is {grasp.get('codec')!r}, not 'v2'")
+    return ("## Grasp accuracy through the codec (C++ evaluator `edgegrasp-eval-grasps` with "
+            f"`{grasp.get('detector')}`; `{grasp.get('command', 'python3 -m training.codec.grasp_accuracy')}`; "
+            f"plot `{models_rel(folder)}/accuracy.png`)\n\n" + table_md(grasp))
+
+
+def training_section_v2(log_path: str, rows_shown: int = 12) -> str:
+    """train_v2.py's log (wall_s, step, bpp_y, bpp_z, ms_ssim, loss: training-crop means over each
+    logging interval, all operating points mixed), thinned to rows_shown evenly spaced rows."""
+    rows = list(csv.DictReader(open(log_path)))
+    _need(bool(rows), f"--log: {log_path} has no rows")
+    for key in ("wall_s", "step", "bpp_y", "bpp_z", "ms_ssim", "loss"):
+        _need(key in rows[0], f"--log: {log_path} has no {key!r} column (not a train_v2 log)")
+    pick = sorted({round(i * (len(rows) - 1) / max(rows_shown - 1, 1)) for i in range(rows_shown)})
+    out = [f"## Training (`{log_path}`: training-crop means per logging interval, the operating "
+           "points mixed)", "",
+           f"Last logged step {rows[-1]['step']} after {float(rows[-1]['wall_s']) / 60:.1f} min.", "",
+           "| wall min | step | bpp y | bpp ẑ | MS-SSIM | loss |", "|---|---|---|---|---|---|"]
+    for i in pick:
+        r = rows[i]
+        out.append(f"| {float(r['wall_s']) / 60:.1f} | {r['step']} | {float(r['bpp_y']):.3f} | "
+                   f"{float(r['bpp_z']):.4f} | {float(r['ms_ssim']):.4f} | {float(r['loss']):.3f} |")
+    return "\n".join(out) + "\n"
+
+
+def render_v2(models_dir: str, v2_evals: list[str], v1_evals: list[str], grasp_folder: str | None,
+              log_path: str | None = None) -> str:
+    """The v2 card's Markdown; raises CardInputError naming any missing or mismatched input."""
+    manifest = check_manifest_v2(models_dir)
+    v2 = load_evals(v2_evals, "v2", "--eval (v2)")
+    v1 = load_evals(v1_evals, "v1", "--v1-eval")
+    for hw in V2_SIZES:
+        ids = [p["model_id"] for p in v2[hw]["operating_points"]]
+        _need(set(ids) <= {p["model_id"] for p in manifest["operating_points"]},
+              f"--eval (v2): {v2[hw]['_folder']} model ids {ids} are not this manifest's")
+    _need(grasp_folder is not None, "--grasp: the grasp accuracy through the codec is required")
+    grasp = _load_json(os.path.join(grasp_folder, "results.json"), "--grasp")
+
+    def models_rel(folder):
+        return os.path.relpath(folder, models_dir)
+
+    parts = [v2_head(manifest), v2_targets_section(v2, grasp),
+             v2_eval_section(v2, v1, models_rel), v2_grasp_section(grasp, grasp_folder, models_rel)]
+    if log_path:
+        parts.append(training_section_v2(log_path))
+    return "\n".join(parts)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--models", default="models/codec")
-    ap.add_argument("--log", default="training/checkpoints/codec/train_log.csv")
+    ap.add_argument("--log", help="the training log (default: v1's "
+                    "training/checkpoints/codec/train_log.csv; v2: none unless given)")
     ap.add_argument("--eval", action="append", default=[],
                     help="an evaluate.py output folder copied under --models (repeatable)")
     ap.add_argument("--grasp", action="append", default=[],
                     help="a grasp_accuracy.py output folder copied under --models (repeatable)")
+    ap.add_argument("--v1-eval", action="append", default=[],
+                    help="v2 card: v1's evaluate.py folders on the unseen photos, one per size")
     args = ap.parse_args(argv)
     manifest = json.load(open(os.path.join(args.models, "manifest.json")))
+    if manifest.get("codec") == "v2":
+        if args.log is not None and not os.path.exists(args.log):
+            raise CardInputError(f"--log: {args.log} does not exist")
+        if len(args.grasp) > 1:
+            raise CardInputError("--grasp: the v2 card takes one grasp accuracy folder")
+        card = render_v2(args.models, args.eval, args.v1_eval, args.grasp[0] if args.grasp else None,
+                         args.log)
+        with open(os.path.join(args.models, "MODEL_CARD.md"), "w") as f:
+            f.write(card)
+        print(f"wrote {args.models}/MODEL_CARD.md")
+        return 0
     parts = [CARD_HEAD.format(macs=manifest["encoder_macs_320x240"], n_train=len(TRAIN),
                               train=", ".join(n for _, n in TRAIN), n_test=len(TEST),
                               test=", ".join(n for _, n in TEST)),
@@ -150,6 +429,7 @@ def main(argv=None) -> int:
                      "training.codec.grasp_accuracy`; C++ evaluator `edgegrasp-eval-grasps` with "
                      f"`{res['detector']}`; plot `{rel}/accuracy.png`)\n\n"
                      + open(os.path.join(folder, "table.md")).read())
+    args.log = args.log or "training/checkpoints/codec/train_log.csv"
     section = training_section(args.log)
     if plot_training(args.log, os.path.join(args.models, "training_rd.png")):
         section += "\nRD curve against training time: `training_rd.png`.\n"

@@ -1,5 +1,6 @@
 # Python tests of training/codec (Debian's /usr/bin/python3 with torch); they run from the source tree.
 foreach(_t IN ITEMS model_file fixed_point int_reference rans rans_indexed golden golden_v2 pipeline evaluate metrics
+                 model_card
                  hyperprior)
   edgegrasp_add_pytest(training_codec.${_t} ${CMAKE_CURRENT_SOURCE_DIR}/test_${_t}.py TIMEOUT 600)
 endforeach()
