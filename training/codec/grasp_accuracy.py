@@ -2,6 +2,8 @@
 
     /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec \\
         --sets synth_test_single:100,synth_test_clutter:100 --out models/codec/grasp_accuracy
+    /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec_v2 \\
+        --sets render:test_clutter:400 --out models/codec_v2/grasp_accuracy   # the rendered clutter set
     /usr/bin/python3 -m training.codec.grasp_accuracy --tiny --out /tmp/ga     # smoke (tests)
 
 For each held-out grasp scene and each shipped operating point, the full codec path as it runs in
@@ -37,6 +39,40 @@ from . import baselines
 from .evaluate import codec_version, load_codec
 
 
+REPO = pathlib.Path(__file__).resolve().parents[2]
+RENDER_CACHE = REPO / "training" / "data" / "cache" / "render"
+RENDER_ARCHIVES = REPO / "training" / "data" / "render"
+
+
+def render_folder(name: str) -> pathlib.Path:
+    """A rendered set (training/render) in the render cache, unpacked from its committed archives
+    (training/data/render/<name>) when the cache does not hold it yet."""
+    folder = RENDER_CACHE / name
+    if not any(folder.rglob("pcd*r.png")):
+        if not (RENDER_ARCHIVES / name).is_dir():
+            raise FileNotFoundError(f"--sets render:{name}: neither {folder} nor {RENDER_ARCHIVES / name} "
+                                    "exists (training.render.render_sets renders it)")
+        from training.render.pack import unpack_set
+
+        unpack_set(RENDER_ARCHIVES, RENDER_CACHE, name)
+    return folder
+
+
+def parse_set(spec: str) -> tuple[str, pathlib.Path, int]:
+    """NAME:COUNT (a training.detector.synthetic set), render:NAME:COUNT (a rendered set, named
+    rendered_NAME) or DIR:COUNT → (set name, folder, count)."""
+    from training.detector import synthetic
+
+    name, sep, count = spec.rpartition(":")
+    if not sep or not count.isdigit() or int(count) < 1:
+        raise ValueError(f"--sets: {spec!r} is not NAME:COUNT with COUNT ≥ 1")
+    if name.startswith("render:"):
+        rendered = name[len("render:"):]
+        return f"rendered_{rendered}", render_folder(rendered), int(count)
+    folder = synthetic.ensure(name) if name in synthetic.SETS else pathlib.Path(name)
+    return pathlib.Path(name).name, folder, int(count)
+
+
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:
     files = sorted(folder.rglob("pcd*r.png"))[:limit]  # rendered sets are chunked
     if not files:
@@ -64,11 +100,11 @@ def evaluate_folder(binary: str, folder: pathlib.Path, detector: str) -> dict:
 
 def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: str, work: pathlib.Path,
         points: list[int] | None = None) -> dict:
-    binary = eval_grasps.find_evaluator()
     manifest = json.load(open(os.path.join(models_dir, "manifest.json")))
     ops = [p for p in manifest["operating_points"] if points is None or p["index"] in points]
     if not ops:
         raise ValueError(f"--points {points}: no such operating point in {models_dir}/manifest.json")
+    binary = eval_grasps.find_evaluator()
     loaded = [(p, *load_codec(models_dir, manifest, p)[:2]) for p in ops]
     results = {"models": models_dir, "codec": codec_version(manifest), "detector": detector,
                "sets": {}}
@@ -161,7 +197,8 @@ def main(argv=None) -> int:
     ap.add_argument("--models", default="models/codec")
     ap.add_argument("--detector", default="models/detector")
     ap.add_argument("--sets", default="synth_test_single:100,synth_test_clutter:100",
-                    help="NAME:COUNT of training.detector.synthetic's held-out sets, or DIR:COUNT")
+                    help="NAME:COUNT of training.detector.synthetic's held-out sets, render:NAME:COUNT "
+                    "of training/render's sets (e.g. render:test_clutter:400), or DIR:COUNT")
     ap.add_argument("--points", default=None, help="operating point indices (default: all)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--threads", type=int, default=2)
@@ -177,11 +214,7 @@ def main(argv=None) -> int:
             sets = [("tiny", folder, 2)]
             points = [0]
         else:
-            sets = []
-            for spec in args.sets.split(","):
-                name, count = spec.rsplit(":", 1)
-                folder = synthetic.ensure(name) if name in synthetic.SETS else pathlib.Path(name)
-                sets.append((pathlib.Path(name).name, folder, int(count)))
+            sets = [parse_set(spec) for spec in args.sets.split(",")]
             points = [int(p) for p in args.points.split(",")] if args.points else None
         res = run(args.models, sets, args.detector, work / "images", points)
         res["command"] = "python3 -m training.codec.grasp_accuracy " + " ".join(

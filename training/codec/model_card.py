@@ -214,8 +214,10 @@ def check_manifest_v2(models_dir: str) -> dict:
 
 
 def clutter_set(grasp: dict) -> tuple[str, dict]:
-    names = [n for n in grasp.get("sets", {}) if "clutter" in n]
-    _need(len(names) == 1, f"grasp: expected one clutter set in sets, found {names or 'none'}")
+    """The rendered clutter set (grasp_accuracy --sets render:test_clutter:N) of a grasp run."""
+    names = [n for n in grasp.get("sets", {}) if n.startswith("rendered_") and "clutter" in n]
+    _need(len(names) == 1, f"grasp: expected one rendered clutter set (grasp_accuracy --sets "
+          f"render:test_clutter:N), found {names or 'none'} in {sorted(grasp.get('sets', {}))}")
     return names[0], grasp["sets"][names[0]]
 
 

@@ -6,11 +6,12 @@ import pytest
 
 from training.codec import grasp_accuracy
 
-pytestmark = pytest.mark.skipif(
+needs_binaries = pytest.mark.skipif(
     not (os.environ.get("EDGEGRASP_EVAL_GRASPS") and os.environ.get("EDGEGRASP_SCENES")),
     reason="needs the built edgegrasp-eval-grasps and edgegrasp-scenes (ctest sets both)")
 
 
+@needs_binaries
 def test_tiny_run_scores_original_codec_and_jpeg_at_equal_bytes(tmp_path):
     assert grasp_accuracy.main(["--tiny", "--out", str(tmp_path), "--threads", "1"]) == 0
     res = json.load(open(tmp_path / "results.json"))
@@ -43,6 +44,7 @@ def _v2_available():
     return os.path.exists(os.path.join(V2_MODELS, "manifest.json"))
 
 
+@needs_binaries
 @pytest.mark.skipif(not _v2_available(), reason="pipeline_v2/bundle or models/codec_v2 not there yet")
 def test_tiny_run_through_the_v2_codec(tmp_path):
     assert grasp_accuracy.main(["--tiny", "--models", V2_MODELS, "--out", str(tmp_path),
@@ -60,3 +62,14 @@ def test_unknown_points_are_refused(tmp_path):
     with pytest.raises(ValueError, match="points"):
         grasp_accuracy.run(os.path.join(os.path.dirname(V2_MODELS), "codec"), [], "models/detector",
                            tmp_path, points=[99])
+
+
+def test_set_specs_are_parsed_and_bad_ones_refused(tmp_path):
+    for d in ("a", "b/c"):
+        (tmp_path / d).mkdir(parents=True)
+    assert grasp_accuracy.parse_set(f"{tmp_path}/b:7") == ("b", tmp_path / "b", 7)
+    for bad in ("synth_test_clutter", f"{tmp_path}/a:0", f"{tmp_path}/a:x"):
+        with pytest.raises(ValueError, match="--sets"):
+            grasp_accuracy.parse_set(bad)
+    with pytest.raises(FileNotFoundError, match="render:no_such_set"):
+        grasp_accuracy.parse_set("render:no_such_set:5")

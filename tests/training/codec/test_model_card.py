@@ -76,7 +76,11 @@ def inputs(tmp_path):
              "grasp_accuracy --models models/codec_v2 (fixture)",
              "points": [{"index": 0, "delta": 1.59, "model_id": "0" * 16},
                         {"index": 1, "delta": 4.0, "model_id": "1".zfill(16)}],
-             "sets": {"synth_test_clutter": {"images": 100, "folder": "x", "rows": {
+             "sets": {"synth_test_clutter": {"images": 100, "folder": "y", "rows": {
+                 "original": _grasp_row(230400, 99.0, 99.0), "point0": _grasp_row(4000, 9.0, 9.0),
+                 "jpeg@point0": _grasp_row(4000, 9.0, 9.0), "point1": _grasp_row(1900, 9.0, 9.0),
+                 "jpeg@point1": _grasp_row(1900, 9.0, 9.0)}},
+                      "rendered_test_clutter": {"images": 100, "folder": "x", "rows": {
                  "original": _grasp_row(230400, 95.0, 90.3),
                  "point0": _grasp_row(4000, 96.0, 91.0), "jpeg@point0": _grasp_row(4010, 94.0, 89.0),
                  "point1": _grasp_row(1900, 92.0, 89.6), "jpeg@point1": _grasp_row(1910, 80.0, 70.0, 3)}}}}
@@ -122,11 +126,13 @@ def test_card_picks_up_the_measured_numbers(inputs):
     assert _line(card, "PSNR BD-rate vs webp", "| 210×150 |").endswith("| +3.1 % | **no** |")
     # Grasp target: point1 is the only point at ≤ 1 % of raw (0.825 %); per object 89.6 vs 90.3
     # is within a point, image-wise 92 vs 95 is not.
+    assert "rendered_test_clutter" in _line(card, "grasp accuracy (per object")
     assert _line(card, "grasp accuracy (per object").endswith(
         "point1 at 0.825 % of raw: 89.6 % vs original 90.3 % | yes |")
     assert _line(card, "grasp accuracy (image-wise").endswith(
         "point1 at 0.825 % of raw: 92.0 % vs original 95.0 % | **no** |")
     assert "| codec v2 point 1 (Δ 4.0) | 1900 |" in card
+    assert "### rendered_test_clutter (100 held-out images)" in card
     # Manifest: measured bundle sizes, MACs, data sources and the commands.
     assert "| 0 | 1.59 | `0000000000000000` | `codec_0.egc` | 200 |" in card
     assert "| 1 | 4.0 | `0000000000000001` | `codec_1.egc` | 400 |" in card
@@ -200,6 +206,6 @@ def test_missing_or_mismatched_inputs_are_refused(inputs):
         _render(inputs)
     open(manifest, "w").write(orig)
 
-    edit(inputs["grasp"] + "/results.json", lambda d: d.update(sets={"synth_test_single": {}}))
-    with pytest.raises(CardInputError, match="clutter"):
+    edit(inputs["grasp"] + "/results.json", lambda d: d["sets"].pop("rendered_test_clutter"))
+    with pytest.raises(CardInputError, match="rendered clutter set"):
         _render(inputs)
