@@ -2,6 +2,8 @@
 
     /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec \\
         --sets synth_test_single:100,synth_test_clutter:100 --out models/codec/grasp_accuracy
+    /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec_v2 \\
+        --sets render:test_clutter:400 --out models/codec_v2/grasp_accuracy   # the rendered clutter set
     /usr/bin/python3 -m training.codec.grasp_accuracy --tiny --out /tmp/ga     # smoke (tests)
 
 For each held-out grasp scene and each shipped operating point, the full codec path as it runs in
@@ -10,6 +12,10 @@ reconstructs the image; JPEG (libjpeg-turbo, optimized Huffman) is searched to t
 budget (±5 %). The C++ evaluator (`edgegrasp-eval-grasps`: the server's LibTorch detector graphs +
 `edgegrasp::detect`, rectangle metric) then scores the original, every reconstruction and every
 JPEG. Writes results.json, table.md and accuracy.png.
+
+A models folder whose manifest.json says "codec": "v2" (models/codec_v2) runs the v2 path instead:
+pipeline_v2.encode of the point's bundle (bytes = the whole v2 FRAME data) → pipeline_v2.decode
+(evaluate.load_codec, shared with the RD evaluation).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import json
 import os
 import pathlib
 import shutil
+import sys
 import tempfile
 
 import cv2
@@ -28,8 +35,43 @@ import torch
 from training.common import eval_grasps
 from training.common.report import write_report
 
-from . import baselines, pipeline
-from .model_file import read_model
+from . import baselines
+from .evaluate import codec_version, load_codec
+
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+RENDER_CACHE = REPO / "training" / "data" / "cache" / "render"
+RENDER_ARCHIVES = REPO / "training" / "data" / "render"
+
+
+def render_folder(name: str) -> pathlib.Path:
+    """A rendered set (training/render) in the render cache, unpacked from its committed archives
+    (training/data/render/<name>) when the cache does not hold it yet."""
+    folder = RENDER_CACHE / name
+    if not any(folder.rglob("pcd*r.png")):
+        if not (RENDER_ARCHIVES / name).is_dir():
+            raise FileNotFoundError(f"--sets render:{name}: neither {folder} nor {RENDER_ARCHIVES / name} "
+                                    "exists (training.render.render_sets renders it)")
+        from training.render.pack import unpack_set
+
+        unpack_set(RENDER_ARCHIVES, RENDER_CACHE, name)
+    return folder
+
+
+def parse_set(spec: str) -> tuple[str, pathlib.Path, int]:
+    """NAME:COUNT (a training.detector.synthetic set), render:NAME:COUNT (a rendered set, named
+    rendered_NAME) or DIR:COUNT → (set name, folder, count)."""
+    from training.detector import synthetic
+
+    name, sep, count = spec.rpartition(":")
+    if not sep or not count.isdigit() or int(count) < 1:
+        raise ValueError(f"--sets: {spec!r} is not NAME:COUNT with COUNT ≥ 1")
+    if name.startswith("render:"):
+        rendered = name[len("render:"):]
+        return f"rendered_{rendered}", render_folder(rendered), int(count)
+    folder = synthetic.ensure(name) if name in synthetic.SETS else pathlib.Path(name)
+    return pathlib.Path(name).name, folder, int(count)
+
 
 def scenes(folder: pathlib.Path, limit: int) -> list[pathlib.Path]:
     files = sorted(folder.rglob("pcd*r.png"))[:limit]  # rendered sets are chunked
@@ -58,12 +100,14 @@ def evaluate_folder(binary: str, folder: pathlib.Path, detector: str) -> dict:
 
 def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: str, work: pathlib.Path,
         points: list[int] | None = None) -> dict:
-    binary = eval_grasps.find_evaluator()
     manifest = json.load(open(os.path.join(models_dir, "manifest.json")))
     ops = [p for p in manifest["operating_points"] if points is None or p["index"] in points]
-    loaded = [(p, read_model(open(os.path.join(models_dir, p["encoder"]), "rb").read()),
-               torch.jit.load(os.path.join(models_dir, p["decoder_torchscript"]))) for p in ops]
-    results = {"models": models_dir, "detector": detector, "sets": {}}
+    if not ops:
+        raise ValueError(f"--points {points}: no such operating point in {models_dir}/manifest.json")
+    binary = eval_grasps.find_evaluator()
+    loaded = [(p, *load_codec(models_dir, manifest, p)[:2]) for p in ops]
+    results = {"models": models_dir, "codec": codec_version(manifest), "detector": detector,
+               "sets": {}}
     for set_name, folder, limit in sets:
         files = scenes(folder, limit)
         dirs = {"original": work / set_name / "original"}
@@ -81,10 +125,9 @@ def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: st
                 copy_labels(f, d)
             shutil.copy(f, dirs["original"] / f.name)
             sizes["original"].append(raw)
-            for p, model, dec in loaded:
-                stream, hw = pipeline.encode(model, rgb)
-                write_rgb(dirs[f"point{p['index']}"] / f.name,
-                          pipeline.decode(model, dec, stream, hw, rgb.shape[:2]))
+            for p, encode, decode in loaded:
+                stream, hw = encode(rgb)
+                write_rgb(dirs[f"point{p['index']}"] / f.name, decode(stream, hw, rgb.shape[:2]))
                 sizes[f"point{p['index']}"].append(len(stream))
                 coded, ok = baselines.at_budget("jpeg", rgb, len(stream))
                 write_rgb(dirs[f"jpeg@point{p['index']}"] / f.name, coded.decoded)
@@ -104,6 +147,7 @@ def run(models_dir: str, sets: list[tuple[str, pathlib.Path, int]], detector: st
 
 def table_md(res: dict) -> str:
     lines = []
+    name = "codec v2 point" if res.get("codec") == "v2" else "codec point"
     for set_name, s in res["sets"].items():
         lines += [f"### {set_name} ({s['images']} held-out images)", "",
                   "| input | bytes/frame | % of raw RGB | image-wise top-1 | per object | "
@@ -116,7 +160,7 @@ def table_md(res: dict) -> str:
             r = s["rows"][f"point{p['index']}"]
             j = s["rows"][f"jpeg@point{p['index']}"]
             miss = f" ({j['budget_misses']} off ±5 %)" if j["budget_misses"] else ""
-            lines.append(f"| codec point {p['index']} (Δ {p['delta']}) | {r['bytes']:.0f} | "
+            lines.append(f"| {name} {p['index']} (Δ {p['delta']}) | {r['bytes']:.0f} | "
                          f"{r['byte_ratio_percent']:.3f} | {r['top1']:.1f} % ({r['top1_n']}) | "
                          f"{r['per_object']:.1f} % ({r['per_object_n']}) | {j['top1']:.1f} %{miss} | "
                          f"{j['per_object']:.1f} % |")
@@ -131,7 +175,8 @@ def plot(res: dict, path: str) -> None:
     fig, axes = plt.subplots(1, len(res["sets"]), figsize=(6 * len(res["sets"]), 4), squeeze=False)
     for ax, (set_name, s) in zip(axes[0], res["sets"].items()):
         metric = "top1" if "single" in set_name else "per_object"
-        for prefix, label, style in (("point", "learned codec (ours)", "o-"),
+        ours = "learned codec v2 (ours)" if res.get("codec") == "v2" else "learned codec (ours)"
+        for prefix, label, style in (("point", ours, "o-"),
                                      ("jpeg@point", "JPEG at equal bytes", "s--")):
             xs = [s["rows"][f"{prefix}{p['index']}"]["byte_ratio_percent"] for p in res["points"]]
             ys = [s["rows"][f"{prefix}{p['index']}"][metric] for p in res["points"]]
@@ -152,7 +197,8 @@ def main(argv=None) -> int:
     ap.add_argument("--models", default="models/codec")
     ap.add_argument("--detector", default="models/detector")
     ap.add_argument("--sets", default="synth_test_single:100,synth_test_clutter:100",
-                    help="NAME:COUNT of training.detector.synthetic's held-out sets, or DIR:COUNT")
+                    help="NAME:COUNT of training.detector.synthetic's held-out sets, render:NAME:COUNT "
+                    "of training/render's sets (e.g. render:test_clutter:400), or DIR:COUNT")
     ap.add_argument("--points", default=None, help="operating point indices (default: all)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--threads", type=int, default=2)
@@ -168,13 +214,11 @@ def main(argv=None) -> int:
             sets = [("tiny", folder, 2)]
             points = [0]
         else:
-            sets = []
-            for spec in args.sets.split(","):
-                name, count = spec.rsplit(":", 1)
-                folder = synthetic.ensure(name) if name in synthetic.SETS else pathlib.Path(name)
-                sets.append((pathlib.Path(name).name, folder, int(count)))
+            sets = [parse_set(spec) for spec in args.sets.split(",")]
             points = [int(p) for p in args.points.split(",")] if args.points else None
         res = run(args.models, sets, args.detector, work / "images", points)
+        res["command"] = "python3 -m training.codec.grasp_accuracy " + " ".join(
+            argv if argv is not None else sys.argv[1:])
     finally:
         shutil.rmtree(work, ignore_errors=True)
     md = table_md(res)
