@@ -33,7 +33,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(protocol)
 # detect/ (the detector's backend-free C++ half) is built with the server, and serves the edge's
 # LOCAL scheme where the edge build has OpenCV DNN (host builds; the cross sysroots have none).
-foreach(part IN ITEMS entropy sim hal tls link detect edge_fw)
+foreach(part IN ITEMS entropy int8 sim hal tls link detect edge_fw)
   if(part STREQUAL "detect" AND NOT EDGEGRASP_BUILD_SERVER)
     continue()
   endif()

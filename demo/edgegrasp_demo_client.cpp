@@ -27,8 +27,8 @@
 #include "edgegrasp/detect/rect_metric.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/link/connection.hpp"
 #include "grasp_dataset.hpp"
 
@@ -56,8 +56,8 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-efw::model::ModelFile load_edge_model(const std::string& path) {
-  auto loaded = efw::model::load_model_file(path);
+edgegrasp::int8::model::ModelFile load_edge_model(const std::string& path) {
+  auto loaded = edgegrasp::int8::model::load_model_file(path);
   if (!loaded) {
     throw std::runtime_error("model " + path + " refused: " + loaded.error().describe());
   }
@@ -110,7 +110,7 @@ struct Totals {
 
 int run(const Options& o) {
   const auto model = load_edge_model(o.egm);
-  auto encoder = efw::model::Encoder::create(model, o.height, o.width, efw::kernels::best_isa(),
+  auto encoder = edgegrasp::int8::model::Encoder::create(model, o.height, o.width, edgegrasp::int8::kernels::best_isa(),
                                              {.threads = o.threads});
   if (!encoder) throw std::runtime_error("cannot plan the encoder: " + encoder.error().describe());
   const auto shape = encoder->latent_shape();
@@ -241,7 +241,7 @@ int main(int argc, char** argv) {
   app.add_option("--draw", o.draw, "grasps drawn per image")->capture_default_str();
   app.add_option("--threads", o.threads, "encoder threads")
       ->capture_default_str()
-      ->check(CLI::Range(1U, efw::model::Encoder::kMaxThreads));
+      ->check(CLI::Range(1U, edgegrasp::int8::model::Encoder::kMaxThreads));
   app.add_option("--label", o.label, "tag of the printed lines and image names (default: model)");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -5,7 +5,7 @@
 add_subdirectory(support)
 set(_server_parts detect server e2e attack failover wireshark)
 # (tls/ is exercised through link/ and the server's session tests.)
-foreach(part IN ITEMS protocol entropy sim hal link detect edge_fw server training e2e attack failover
+foreach(part IN ITEMS protocol entropy int8 sim hal link detect edge_fw server training e2e attack failover
                       wireshark docs)
   if(part IN_LIST _server_parts AND NOT EDGEGRASP_BUILD_SERVER)
     continue()

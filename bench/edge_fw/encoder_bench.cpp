@@ -2,7 +2,7 @@
 //
 // The same encoder network (default: models/golden/random_model.egm, the real architecture) run
 // three ways on one thread, at 320×240 and 210×150:
-//   Edgegrasp   our int8 firmware (edge_fw::model::GraphRunner, best Isa of this CPU)
+//   Edgegrasp   our int8 firmware (edgegrasp::int8::model::GraphRunner, best Isa of this CPU)
 //   Xnnpack     XNNPACK QC8 convolutions (per-channel, like ours) + QS8 adds over the same
 //               weights and quantization. XNNPACK has no int8 LeakyReLU: its convs only clamp,
 //               so it does slightly *less* work than we do (our LeakyReLU is fused in the requant).
@@ -45,10 +45,10 @@
 #include <thread>
 #include <vector>
 
-#include "edgegrasp/edge_fw/kernels/add.hpp"
-#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
-#include "edgegrasp/edge_fw/model/graph_runner.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/kernels/add.hpp"
+#include "edgegrasp/int8/kernels/conv2d.hpp"
+#include "edgegrasp/int8/model/graph_runner.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "vnni_peak.hpp"
 
 namespace {
@@ -56,7 +56,7 @@ namespace {
 using namespace edgegrasp::edge_fw;
 
 std::string g_model_path = std::string(EDGEGRASP_SOURCE_DIR) + "/models/golden/random_model.egm";
-std::unique_ptr<model::ModelFile> g_model;
+std::unique_ptr<edgegrasp::int8::model::ModelFile> g_model;
 
 struct Size {
   std::int32_t h, w;
@@ -77,7 +77,7 @@ double real_factor(std::int32_t m, std::int32_t s) {
 // ---------------------------------------------------------------- XNNPACK on the same graph
 class XnnpackEncoder {
  public:
-  XnnpackEncoder(const model::ModelFile& m, const model::GraphRunner& plan, pthreadpool_t pool)
+  XnnpackEncoder(const edgegrasp::int8::model::ModelFile& m, const edgegrasp::int8::model::GraphRunner& plan, pthreadpool_t pool)
       : pool_(pool) {
     const auto& t = m.tensors;
     buffers_.resize(t.size());
@@ -86,7 +86,7 @@ class XnnpackEncoder {
     }
     for (const auto& op : m.ops) {
       xnn_operator_t x = nullptr;
-      if (const auto* c = std::get_if<model::ConvOp>(&op)) {
+      if (const auto* c = std::get_if<edgegrasp::int8::model::ConvOp>(&op)) {
         const auto& p = c->params;
         const float in_s = t[c->in_tensor].scale, out_s = t[c->out_tensor].scale;
         std::vector<float> kscale(static_cast<std::size_t>(p.out_ch));
@@ -105,13 +105,13 @@ class XnnpackEncoder {
                   c->bias.data(), static_cast<std::int8_t>(p.out_zp), out_s,
                   static_cast<std::int8_t>(p.act_min), static_cast<std::int8_t>(p.act_max), 0, &x),
               "create conv");
-        const model::TensorShape in = plan.tensor_shape(c->in_tensor);
+        const edgegrasp::int8::model::TensorShape in = plan.tensor_shape(c->in_tensor);
         check(xnn_setup_convolution2d_nhwc_qc8(
                   x, 1, static_cast<std::size_t>(in.h), static_cast<std::size_t>(in.w),
                   buffers_[c->in_tensor].data(), buffers_[c->out_tensor].data(), pool_),
               "setup conv");
       } else {
-        const auto& a = std::get<model::AddOp>(op);
+        const auto& a = std::get<edgegrasp::int8::model::AddOp>(op);
         check(xnn_create_add_nd_qs8(
                   static_cast<std::int8_t>(t[a.in1_tensor].zero_point), t[a.in1_tensor].scale,
                   static_cast<std::int8_t>(t[a.in2_tensor].zero_point), t[a.in2_tensor].scale,
@@ -119,7 +119,7 @@ class XnnpackEncoder {
                   static_cast<std::int8_t>(a.params.act_min),
                   static_cast<std::int8_t>(a.params.act_max), 0, &x),
               "create add");
-        const model::TensorShape s = plan.tensor_shape(a.in1_tensor);
+        const edgegrasp::int8::model::TensorShape s = plan.tensor_shape(a.in1_tensor);
         const std::size_t shape[4] = {1, static_cast<std::size_t>(s.h),
                                       static_cast<std::size_t>(s.w), static_cast<std::size_t>(s.c)};
         check(xnn_setup_add_nd_qs8(x, 4, shape, 4, shape, buffers_[a.in1_tensor].data(),
@@ -157,13 +157,13 @@ class XnnpackEncoder {
 };
 
 // ---------------------------------------------------------------- OpenCV DNN, float
-cv::dnn::Net build_float_net(const model::ModelFile& m) {
+cv::dnn::Net build_float_net(const edgegrasp::int8::model::ModelFile& m) {
   cv::dnn::Net net;
   std::vector<int> layer_of(m.tensors.size(), 0);  // tensor → the layer producing it (0 = input)
   int n = 0;
   for (const auto& op : m.ops) {
     const std::string name = "op" + std::to_string(n++);
-    if (const auto* c = std::get_if<model::ConvOp>(&op)) {
+    if (const auto* c = std::get_if<edgegrasp::int8::model::ConvOp>(&op)) {
       const auto& p = c->params;
       cv::dnn::LayerParams lp;
       lp.set("kernel_h", p.k_h);
@@ -193,18 +193,18 @@ cv::dnn::Net build_float_net(const model::ModelFile& m) {
       lp.blobs = {w, b};
       int id = net.addLayer(name, "Convolution", lp);
       net.connect(layer_of[c->in_tensor], 0, id, 0);
-      if (p.activation == kernels::Activation::kLeakyRelu ||
-          p.activation == kernels::Activation::kRelu) {
+      if (p.activation == edgegrasp::int8::kernels::Activation::kLeakyRelu ||
+          p.activation == edgegrasp::int8::kernels::Activation::kRelu) {
         cv::dnn::LayerParams rp;
         rp.set("negative_slope",
-               p.activation == kernels::Activation::kLeakyRelu ? c->leaky_alpha : 0.0f);
+               p.activation == edgegrasp::int8::kernels::Activation::kLeakyRelu ? c->leaky_alpha : 0.0f);
         const int r = net.addLayer(name + "_act", "ReLU", rp);
         net.connect(id, 0, r, 0);
         id = r;
       }
       layer_of[c->out_tensor] = id;
     } else {
-      const auto& a = std::get<model::AddOp>(op);
+      const auto& a = std::get<edgegrasp::int8::model::AddOp>(op);
       cv::dnn::LayerParams lp;
       lp.set("operation", "sum");
       int id = net.addLayer(name, "Eltwise", lp);
@@ -234,8 +234,8 @@ std::uint32_t all_threads() {
 void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool fallback = true,
                   bool fuse = true) {
   const Size s = kSizes[size];
-  auto enc = model::GraphRunner::create(
-      *g_model, s.h, s.w, kernels::best_isa(),
+  auto enc = edgegrasp::int8::model::GraphRunner::create(
+      *g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa(),
       {.threads = threads, .measured_fallback = fallback, .fuse_conv_add = fuse});
   if (!enc) {
     state.SkipWithError(enc.error().describe().c_str());
@@ -248,7 +248,7 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
   for (auto _ : state) benchmark::DoNotOptimize(enc->run(rgb)->data());
   state.counters["GMAC/s"] = benchmark::Counter(static_cast<double>(enc->macs()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
-  state.SetLabel(std::string(kernels::isa_name(enc->isa())) + ", " +
+  state.SetLabel(std::string(edgegrasp::int8::kernels::isa_name(enc->isa())) + ", " +
                  std::to_string(enc->threads()) + " threads, " + std::to_string(enc->split_ops()) +
                  "/" + std::to_string(g_model->ops.size()) + " ops split, " +
                  std::to_string(enc->fused_ops()) + " conv+add fused" +
@@ -257,7 +257,7 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
 
 void BM_Xnnpack(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
   pthreadpool_t pool = all ? pthreadpool_create(all_threads()) : nullptr;
   {
     XnnpackEncoder x(*g_model, *plan, pool);
@@ -270,16 +270,16 @@ void BM_Xnnpack(benchmark::State& state, int size, int all) {
 
 void BM_OpenCvFloat(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
   cv::setNumThreads(all ? static_cast<int>(all_threads()) : 1);
   cv::dnn::Net net = build_float_net(*g_model);
-  const model::TensorShape in = plan->tensor_shape(0);
+  const edgegrasp::int8::model::TensorShape in = plan->tensor_shape(0);
   const int shape[4] = {1, 3, in.h, in.w};
   cv::Mat blob(4, shape, CV_32F);
   cv::randu(blob, 0.0f, 1.0f);
   net.setInput(blob);
   cv::Mat out = net.forward();  // warm-up (and shape check)
-  const model::TensorShape lat = plan->latent_shape();
+  const edgegrasp::int8::model::TensorShape lat = plan->latent_shape();
   if (out.size[1] != lat.c || out.size[2] != lat.h || out.size[3] != lat.w) {
     state.SkipWithError("float net's output shape differs from the latent shape");
     return;
@@ -329,14 +329,14 @@ double best_of(int n, const std::function<void()>& f) {
 // Per layer at 320×240, one thread: each op alone, best of 15 runs.
 void per_layer_table() {
   const Size s = kSizes[0];
-  auto plan = model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
   XnnpackEncoder x(*g_model, *plan, nullptr);
   x.run();
   std::printf("\nper layer at %dx%d, 1 thread (best of 15), ours (%s) vs XNNPACK QC8/QS8:\n", s.w,
-              s.h, std::string(kernels::isa_name(plan->isa())).c_str());
+              s.h, std::string(edgegrasp::int8::kernels::isa_name(plan->isa())).c_str());
   std::printf("%-4s %-28s %10s %10s %8s %9s\n", "op", "layer", "ours ms", "xnn ms", "xnn/ours",
               "ours GMAC/s");
-  const kernels::Isa isa = plan->isa();
+  const edgegrasp::int8::kernels::Isa isa = plan->isa();
   double sum_ours = 0, sum_xnn = 0;
   struct Fused {
     std::size_t conv;
@@ -347,43 +347,43 @@ void per_layer_table() {
   for (std::size_t i = 0; i < g_model->ops.size(); ++i) {
     char desc[64];
     double ours = 0, macs = 0;
-    if (const auto* c = std::get_if<model::ConvOp>(&g_model->ops[i])) {
-      kernels::Conv2dParams p = c->params;
-      const model::TensorShape in = plan->tensor_shape(c->in_tensor);
+    if (const auto* c = std::get_if<edgegrasp::int8::model::ConvOp>(&g_model->ops[i])) {
+      edgegrasp::int8::kernels::Conv2dParams p = c->params;
+      const edgegrasp::int8::model::TensorShape in = plan->tensor_shape(c->in_tensor);
       p.in_h = in.h;
       p.in_w = in.w;
-      std::vector<std::byte> packed_v(kernels::conv2d_packed_bytes(p, isa) + 64);
-      std::vector<std::byte> scratch_v(kernels::conv2d_scratch_bytes(p, isa) + 64);
+      std::vector<std::byte> packed_v(edgegrasp::int8::kernels::conv2d_packed_bytes(p, isa) + 64);
+      std::vector<std::byte> scratch_v(edgegrasp::int8::kernels::conv2d_scratch_bytes(p, isa) + 64);
       auto align = [](std::vector<std::byte>& v, std::size_t n) {
         void* ptr = v.data();
         std::size_t space = v.size();
         return std::span<std::byte>(static_cast<std::byte*>(std::align(64, n, ptr, space)), n);
       };
-      auto packed = align(packed_v, kernels::conv2d_packed_bytes(p, isa));
-      auto scratch = align(scratch_v, kernels::conv2d_scratch_bytes(p, isa));
-      kernels::conv2d_pack(p, c->views(), isa, packed);
-      std::vector<std::int8_t> input(kernels::conv2d_in_elements(p), 3),
-          out(kernels::conv2d_out_elements(p));
-      ours = best_of(15, [&] { kernels::conv2d(p, isa, packed, input, out, scratch); });
+      auto packed = align(packed_v, edgegrasp::int8::kernels::conv2d_packed_bytes(p, isa));
+      auto scratch = align(scratch_v, edgegrasp::int8::kernels::conv2d_scratch_bytes(p, isa));
+      edgegrasp::int8::kernels::conv2d_pack(p, c->views(), isa, packed);
+      std::vector<std::int8_t> input(edgegrasp::int8::kernels::conv2d_in_elements(p), 3),
+          out(edgegrasp::int8::kernels::conv2d_out_elements(p));
+      ours = best_of(15, [&] { edgegrasp::int8::kernels::conv2d(p, isa, packed, input, out, scratch); });
       // The conv with the next op's ADD fused (as the runner runs a conv that only it reads).
       const auto* next =
-          i + 1 < g_model->ops.size() ? std::get_if<model::AddOp>(&g_model->ops[i + 1]) : nullptr;
+          i + 1 < g_model->ops.size() ? std::get_if<edgegrasp::int8::model::AddOp>(&g_model->ops[i + 1]) : nullptr;
       if (next != nullptr &&
           (next->in1_tensor == c->out_tensor) != (next->in2_tensor == c->out_tensor)) {
-        const kernels::FusedAdd fa{next->params, next->in1_tensor == c->out_tensor};
+        const edgegrasp::int8::kernels::FusedAdd fa{next->params, next->in1_tensor == c->out_tensor};
         const std::vector<std::int8_t> other(out.size(), 2);
         const double fused = best_of(
-            15, [&] { kernels::conv2d_add(p, isa, packed, input, fa, other, out, scratch); });
+            15, [&] { edgegrasp::int8::kernels::conv2d_add(p, isa, packed, input, fa, other, out, scratch); });
         fused_rows.push_back({i, ours, fused});
       }
-      macs = static_cast<double>(kernels::conv2d_out_elements(p)) * p.k_h * p.k_w * p.in_ch;
+      macs = static_cast<double>(edgegrasp::int8::kernels::conv2d_out_elements(p)) * p.k_h * p.k_w * p.in_ch;
       std::snprintf(desc, sizeof desc, "conv %dx%d/%d %d->%d @%dx%d", p.k_h, p.k_w, p.stride_h,
                     p.in_ch, p.out_ch, in.w, in.h);
     } else {
-      const auto& a = std::get<model::AddOp>(g_model->ops[i]);
-      const model::TensorShape sh = plan->tensor_shape(a.in1_tensor);
+      const auto& a = std::get<edgegrasp::int8::model::AddOp>(g_model->ops[i]);
+      const edgegrasp::int8::model::TensorShape sh = plan->tensor_shape(a.in1_tensor);
       std::vector<std::int8_t> x1(sh.elements(), 1), x2(sh.elements(), 2), out(sh.elements());
-      ours = best_of(15, [&] { kernels::add(a.params, isa, x1, x2, out); });
+      ours = best_of(15, [&] { edgegrasp::int8::kernels::add(a.params, isa, x1, x2, out); });
       add_ms[i] = ours;
       std::snprintf(desc, sizeof desc, "add %d @%dx%d", sh.c, sh.w, sh.h);
     }
@@ -439,10 +439,10 @@ void scaling_table(int rounds) {
   for (int size = 0; size < 2; ++size) {
     const Size s = kSizes[size];
     const auto rgb = test_image(s);
-    std::vector<model::GraphRunner> runners;
+    std::vector<edgegrasp::int8::model::GraphRunner> runners;
     for (const Runner& r : kRunners) {
       auto enc =
-          model::GraphRunner::create(*g_model, s.h, s.w, kernels::best_isa(),
+          edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa(),
                                      {.threads = r.threads, .measured_fallback = r.fallback});
       if (!enc) {
         std::printf("  %s refused: %s\n", r.name, enc.error().describe().c_str());
@@ -501,13 +501,13 @@ int main(int argc, char** argv) {
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
     if (a.rfind("--scaling_rounds=", 0) == 0) scaling_rounds = std::stoi(a.substr(17));
   }
-  Result<model::ModelFile> r = model::load_model_file(g_model_path);
+  edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r = edgegrasp::int8::model::load_model_file(g_model_path);
   if (!r) {
     std::fprintf(stderr, "model %s refused: %s\n", g_model_path.c_str(),
                  r.error().describe().c_str());
     return 1;
   }
-  g_model = std::make_unique<model::ModelFile>(std::move(r).value());
+  g_model = std::make_unique<edgegrasp::int8::model::ModelFile>(std::move(r).value());
   if (xnn_initialize(nullptr) != xnn_status_success) return 1;
   cv::setNumThreads(1);
 

@@ -26,8 +26,8 @@
 #include "edgegrasp/detect/params.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/server/infer/backend.hpp"
 #include "edgegrasp/server/infer/codec_model.hpp"
 #include "edgegrasp/server/infer/image_batch.hpp"
@@ -52,13 +52,13 @@ int threads() {
 
 // The frame a robot sends for demo/scenes/pcd0003r.png (a 5-object clutter scene).
 ep::Frame sample_scene_frame() {
-  auto loaded = efw::model::load_model_file(kEgm);
+  auto loaded = edgegrasp::int8::model::load_model_file(kEgm);
   if (!loaded) throw std::runtime_error("model refused: " + loaded.error().describe());
   const cv::Mat bgr = cv::imread((kSrc / "demo/scenes/pcd0003r.png").string(), cv::IMREAD_COLOR);
   if (bgr.rows != kH || bgr.cols != kW) throw std::runtime_error("sample scene is not 320x240");
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  auto enc = efw::model::Encoder::create(*loaded, kH, kW, efw::kernels::best_isa());
+  auto enc = edgegrasp::int8::model::Encoder::create(*loaded, kH, kW, edgegrasp::int8::kernels::best_isa());
   if (!enc) throw std::runtime_error("encoder: " + enc.error().describe());
   const auto latent = enc->run({rgb.data, static_cast<std::size_t>(kH * kW * 3)});
   if (!latent) throw std::runtime_error("encoder: " + latent.error().describe());

@@ -26,8 +26,8 @@
 #include <thread>
 
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/graph_runner.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/graph_runner.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/link/robot_link.hpp"
 
 namespace ep = edgegrasp::protocol;
@@ -221,13 +221,13 @@ int main(int argc, char** argv) {
   }
   // The robot's side of the model: the edge firmware's loader, and the latent shape of this image
   // size as its encoder would plan it (no encoder, arena or packed weights needed).
-  const auto loaded = efw::model::load_model_file(o.egm);
+  const auto loaded = edgegrasp::int8::model::load_model_file(o.egm);
   if (!loaded) {
     fmt::print(stderr, "model {} refused: {}\n", o.egm, loaded.error().describe());
     return 2;
   }
   const auto& model = *loaded;
-  const auto latent_shape = efw::model::plan_latent_shape(model, o.height, o.width);
+  const auto latent_shape = edgegrasp::int8::model::plan_latent_shape(model, o.height, o.width);
   if (!latent_shape) {
     fmt::print(stderr, "cannot plan the latent for {}x{}: {}\n", o.height, o.width,
                latent_shape.error().describe());

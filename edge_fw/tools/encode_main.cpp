@@ -15,8 +15,8 @@
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/io/ppm_file.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 
 namespace {
 
@@ -59,9 +59,9 @@ bool parse_options(int argc, char** argv, Options& o) {
       o.raw_h = argv[++i];
       o.raw_w = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
-      if (!parse_int(argv[++i], 1, edgegrasp::edge_fw::model::Encoder::kMaxThreads, o.threads)) {
+      if (!parse_int(argv[++i], 1, edgegrasp::int8::model::Encoder::kMaxThreads, o.threads)) {
         std::fprintf(stderr, "--threads %s: not an integer in 1..%u\n", argv[i],
-                     edgegrasp::edge_fw::model::Encoder::kMaxThreads);
+                     edgegrasp::int8::model::Encoder::kMaxThreads);
         return false;
       }
     } else {
@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
   Options opt;
   if (argc < 4 || !parse_options(argc, argv, opt)) return usage();
   std::vector<std::uint8_t> image_bytes;
-  const Result<model::ModelFile> loaded = model::load_model_file(argv[1]);
+  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> loaded = edgegrasp::int8::model::load_model_file(argv[1]);
   if (!loaded) {
     std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.error().describe().c_str());
     return 2;
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
     }
     img = std::move(*ppm);
   }
-  auto enc = model::Encoder::create(*loaded, img.height, img.width, kernels::best_isa(),
+  auto enc = edgegrasp::int8::model::Encoder::create(*loaded, img.height, img.width, edgegrasp::int8::kernels::best_isa(),
                                     {.threads = static_cast<std::uint32_t>(opt.threads)});
   if (!enc) {
     std::fprintf(stderr, "cannot plan the encoder: %s\n", enc.error().describe().c_str());
@@ -136,7 +136,7 @@ int main(int argc, char** argv) {
                "%dx%d -> latent %dx%dx%d -> %zu bytes (%s, %u threads, arena %zu B, weights %zu "
                "B)\n",
                img.height, img.width, s.h, s.w, s.c, r.bytes,
-               std::string(kernels::isa_name(enc->isa())).c_str(), enc->threads(),
+               std::string(edgegrasp::int8::kernels::isa_name(enc->isa())).c_str(), enc->threads(),
                enc->arena_bytes(), enc->packed_weight_bytes());
   return 0;
 }

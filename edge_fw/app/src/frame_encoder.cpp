@@ -5,7 +5,7 @@
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/int8/kernels/conv2d.hpp"
 
 #if EDGEGRASP_EDGE_APP_HAVE_JPEG
 #include <turbojpeg.h>
@@ -31,7 +31,7 @@ void image_frame_fields(protocol::Frame& f, protocol::Scheme scheme, std::int32_
   f.zero_point = 0;
 }
 
-// The refusal model::Encoder::run gives a LATENT frame of the wrong size, for the other schemes.
+// The refusal int8::model::Encoder::run gives a LATENT frame of the wrong size, for the other schemes.
 Result<void> check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::int32_t w) {
   if (rgb.size() == rgb_bytes(h, w)) return {};
   return Error{ErrorCode::kInvalidArgument, "input",
@@ -41,7 +41,7 @@ Result<void> check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::
 
 class LatentEncoder final : public FrameEncoder {
  public:
-  LatentEncoder(const model::ModelFile& model, model::Encoder encoder, std::string name)
+  LatentEncoder(const int8::model::ModelFile& model, int8::model::Encoder encoder, std::string name)
       : model_(model),
         encoder_(std::move(encoder)),
         name_(std::move(name)),
@@ -68,8 +68,8 @@ class LatentEncoder final : public FrameEncoder {
   }
 
  private:
-  const model::ModelFile& model_;
-  model::Encoder encoder_;
+  const int8::model::ModelFile& model_;
+  int8::model::Encoder encoder_;
   std::string name_;
   std::vector<std::uint8_t> stream_;
 };
@@ -136,12 +136,12 @@ class JpegEncoder final : public FrameEncoder {
 
 }  // namespace
 
-Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile& model,
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const int8::model::ModelFile& model,
                                                           std::string name, std::int32_t height,
                                                           std::int32_t width,
                                                           std::uint32_t threads) {
   auto encoder =
-      model::Encoder::create(model, height, width, kernels::best_isa(), {.threads = threads});
+      int8::model::Encoder::create(model, height, width, int8::kernels::best_isa(), {.threads = threads});
   if (!encoder) return encoder.error();
   return std::unique_ptr<FrameEncoder>(
       std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name)));

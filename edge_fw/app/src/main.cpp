@@ -34,7 +34,7 @@
 #include "edgegrasp/edge_fw/app/local_detector.hpp"
 #include "edgegrasp/edge_fw/calib/calibration_json.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/edge_fw/offload/selector.hpp"
 #include "edgegrasp/hal/canopen/gripper_driver.hpp"
 #include "edgegrasp/hal/emulator/gripper_node.hpp"
@@ -208,7 +208,7 @@ int run(const Options& o) {
 
   // The codec point this connection announces (HELLO names one model).
   const std::string egm = o.models + "/encoder_" + std::to_string(o.point) + ".egm";
-  auto loaded = edgegrasp::edge_fw::model::load_model_file(egm);
+  auto loaded = edgegrasp::int8::model::load_model_file(egm);
   if (!loaded) {
     throw std::runtime_error("model " + egm + " refused: " + loaded.error().describe());
   }

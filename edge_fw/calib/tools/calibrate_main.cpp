@@ -24,15 +24,15 @@
 namespace {
 
 using namespace edgegrasp::edge_fw::calib;
-using edgegrasp::edge_fw::Error;
-using edgegrasp::edge_fw::Result;
+using edgegrasp::int8::Error;
+using edgegrasp::int8::Result;
 
 constexpr int kUsage = 1;
 constexpr int kBadInput = 2;
 
 int fail(const Error& e) {
   std::fprintf(stderr, "edgegrasp-calibrate: %s (%s)\n", e.describe().c_str(),
-               std::string(edgegrasp::edge_fw::to_string(e.code)).c_str());
+               std::string(edgegrasp::int8::to_string(e.code)).c_str());
   return kBadInput;
 }
 
@@ -51,11 +51,11 @@ void print_pose(const Calibration& c) {
 
 int run_fit(const std::string& intrinsics_path, const std::string& points_path,
             const std::string& out_path, double table_height_mm, const std::string& description) {
-  Result<Intrinsics> k = load_intrinsics(intrinsics_path);
+  edgegrasp::int8::Result<Intrinsics> k = load_intrinsics(intrinsics_path);
   if (!k) return fail(k.error());
-  Result<std::vector<PointCorrespondence>> points = load_point_csv(points_path);
+  edgegrasp::int8::Result<std::vector<PointCorrespondence>> points = load_point_csv(points_path);
   if (!points) return fail(points.error());
-  Result<FitResult> fit = fit_table_extrinsic(*k, *points);
+  edgegrasp::int8::Result<FitResult> fit = fit_table_extrinsic(*k, *points);
   if (!fit) return fail(fit.error());
 
   std::printf("points: %zu\n", points->size());
@@ -78,15 +78,15 @@ int run_fit(const std::string& intrinsics_path, const std::string& points_path,
 
 int run_check(const std::string& calib_path, const std::vector<double>& pixel, double height_mm,
               const std::vector<int>& image_size) {
-  Result<Calibration> c = load_calibration(calib_path);
+  edgegrasp::int8::Result<Calibration> c = load_calibration(calib_path);
   if (!c) return fail(c.error());
   Calibration calib = *c;
   if (image_size.size() == 2) {
-    Result<Calibration> scaled = at_resolution(calib, image_size[0], image_size[1]);
+    edgegrasp::int8::Result<Calibration> scaled = at_resolution(calib, image_size[0], image_size[1]);
     if (!scaled) return fail(scaled.error());
     calib = *scaled;
   }
-  Result<Eigen::Vector3d> p = pixel_to_table(calib, Eigen::Vector2d(pixel[0], pixel[1]), height_mm);
+  edgegrasp::int8::Result<Eigen::Vector3d> p = pixel_to_table(calib, Eigen::Vector2d(pixel[0], pixel[1]), height_mm);
   if (!p) return fail(p.error());
   std::printf("pixel (%.3f, %.3f) at %dx%d -> base (%.4f, %.4f, %.4f) mm\n", pixel[0], pixel[1],
               calib.intrinsics.image_width, calib.intrinsics.image_height, p->x(), p->y(), p->z());

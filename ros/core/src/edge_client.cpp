@@ -11,7 +11,7 @@
 #include "edgegrasp/edge_fw/calib/calibration_json.hpp"
 #include "edgegrasp/edge_fw/calib/grasp_pose.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/link/robot_link.hpp"
 
 namespace edgegrasp::ros_core {
@@ -61,7 +61,7 @@ struct EdgeClient::Impl {
   link::LinkOptions link_options;
   app::SelectorLimits limits;
   calib::GraspOptions grasp;
-  std::optional<edge_fw::model::ModelFile> model;  // LATENT only; the encoder refers to it
+  std::optional<int8::model::ModelFile> model;  // LATENT only; the encoder refers to it
   std::optional<calib::Calibration> calibration;   // as loaded
   std::optional<calib::Calibration> at_size;       // scaled to the encoders' image size
   std::unique_ptr<app::FrameEncoder> encoder;
@@ -224,7 +224,7 @@ std::unique_ptr<EdgeClient> EdgeClient::create(const EdgeClientConfig& config, s
   hello.schemes = 0;
   if (c.scheme == "latent") {
     const std::string egm = c.models + "/encoder_" + std::to_string(c.point) + ".egm";
-    auto loaded = edge_fw::model::load_model_file(egm);
+    auto loaded = int8::model::load_model_file(egm);
     if (!loaded) {
       error = "model " + egm + " refused: " + loaded.error().describe();
       return nullptr;

@@ -1,7 +1,7 @@
 edgegrasp_add_test(edge_app_grasp_selector_test PREFIX app. SOURCES grasp_selector_test.cpp
                    LIBS edgegrasp::edge_app)
 edgegrasp_add_test(edge_app_frame_encoder_test PREFIX app. SOURCES frame_encoder_test.cpp
-                   LIBS edgegrasp::edge_app)
+                   LIBS edgegrasp::edge_app edgegrasp::test_support)
 # AUTO and LOCAL on every build: the reason it is left out where the build has no OpenCV DNN.
 edgegrasp_add_test(edge_app_local_option_test PREFIX app. SOURCES local_option_test.cpp
                    LIBS edgegrasp::edge_app)

@@ -7,8 +7,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "../golden_files.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 
 namespace edgegrasp::edge_fw::app {
 namespace {
@@ -28,13 +28,13 @@ TEST(FrameEncoder, Raw_WritesThePixelsOrRefusesTheWrongSize) {
   const std::vector<std::uint8_t> short_image(5);
   const auto refused = raw->encode(short_image, 43, frame);
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().code, int8::ErrorCode::kInvalidArgument);
   EXPECT_EQ(refused.error().describe(), "input: image of 5 bytes, expected 2x3x3");
 }
 
 TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
-  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  const auto model = model::load_model(bytes);
+  const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  const auto model = int8::model::load_model(bytes);
   ASSERT_TRUE(model) << model.error().describe();
   auto made = make_latent_encoder(*model, "latent:test", 29, 37, 1);
   ASSERT_TRUE(made) << made.error().describe();
@@ -42,28 +42,28 @@ TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
   EXPECT_EQ(encoder.scheme(), protocol::Scheme::kLatent);
   EXPECT_EQ(encoder.name(), "latent:test");
 
-  const auto rgb = test::read_file(test::golden_dir() + "tiny_29x37.rgb");
+  const auto rgb = test_support::read_file(test_support::golden_dir() + "tiny_29x37.rgb");
   protocol::Frame frame;
   const auto ok = encoder.encode(rgb, 7, frame);
   ASSERT_TRUE(ok) << ok.error().describe();
   EXPECT_EQ(frame.scheme, protocol::Scheme::kLatent);
   EXPECT_EQ(frame.capture_us, 7u);
-  EXPECT_EQ(frame.data, test::read_file(test::golden_dir() + "tiny_29x37.rans"));
+  EXPECT_EQ(frame.data, test_support::read_file(test_support::golden_dir() + "tiny_29x37.rans"));
 
   const std::vector<std::uint8_t> wrong(rgb.begin(), rgb.end() - 3);
   const auto refused = encoder.encode(wrong, 8, frame);
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().code, int8::ErrorCode::kInvalidArgument);
   EXPECT_EQ(refused.error().describe(), "input: image of 3216 bytes, expected 29x37x3");
 }
 
 TEST(FrameEncoder, Latent_RefusesAThreadCountItCannotPlan) {
-  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  const auto model = model::load_model(bytes);
+  const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  const auto model = int8::model::load_model(bytes);
   ASSERT_TRUE(model) << model.error().describe();
   const auto refused = make_latent_encoder(*model, "latent", 29, 37, 0);
   ASSERT_FALSE(refused);
-  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().code, int8::ErrorCode::kInvalidArgument);
   EXPECT_EQ(refused.error().where, "arguments");
 }
 
@@ -71,11 +71,11 @@ TEST(FrameEncoder, Jpeg_RefusesAQualityOutsideTheRangeOrSaysItIsNotBuilt) {
   const auto refused = make_jpeg_encoder(2, 3, 0);
   ASSERT_FALSE(refused);
   if (!have_jpeg()) {
-    EXPECT_EQ(refused.error().code, ErrorCode::kUnavailable);
+    EXPECT_EQ(refused.error().code, int8::ErrorCode::kUnavailable);
     EXPECT_NE(refused.error().message.find("no libturbojpeg"), std::string::npos);
     return;
   }
-  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(refused.error().code, int8::ErrorCode::kInvalidArgument);
   EXPECT_EQ(refused.error().describe(), "JPEG quality 0 is not in 1..100");
 
   auto made = make_jpeg_encoder(16, 16, 75);

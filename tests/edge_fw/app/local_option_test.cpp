@@ -30,25 +30,25 @@ TEST(LocalOption, Support_SaysWhyWhenTheBuildHasNoLocal) {
   const auto support = local_support();
   EXPECT_EQ(support.ok(), have_local());
   if (!have_local()) {
-    EXPECT_EQ(support.error().code, ErrorCode::kUnavailable);
+    EXPECT_EQ(support.error().code, int8::ErrorCode::kUnavailable);
     EXPECT_EQ(support.error().describe(),
               "local: this build has no OpenCV DNN (the LOCAL scheme needs it)");
   }
 }
 
 TEST(LocalOption, Unavailable_IsLoggedOnceWithTheReasonAndReturned) {
-  Result<std::unique_ptr<LocalDetector>> offered = Error{ErrorCode::kInvalidArgument, "", "unset"};
+  int8::Result<std::unique_ptr<LocalDetector>> offered = int8::Error{int8::ErrorCode::kInvalidArgument, "", "unset"};
   const std::string log = logged([&](std::FILE* f) {
     offered = local_option_for_auto("/nonexistent/edgegrasp-detector", 240, 320, 1, f);
   });
   ASSERT_FALSE(offered);
   EXPECT_EQ(offered.error().where, "local");
   if (have_local()) {
-    EXPECT_EQ(offered.error().code, ErrorCode::kUnreadable);  // the detector did not load
+    EXPECT_EQ(offered.error().code, int8::ErrorCode::kUnreadable);  // the detector did not load
     EXPECT_NE(offered.error().message.find("/nonexistent/edgegrasp-detector"), std::string::npos)
         << offered.error().message;
   } else {
-    EXPECT_EQ(offered.error().code, ErrorCode::kUnavailable);  // the build has no LOCAL
+    EXPECT_EQ(offered.error().code, int8::ErrorCode::kUnavailable);  // the build has no LOCAL
     EXPECT_EQ(offered.error().describe(), local_support().error().describe());
   }
   EXPECT_EQ(log,

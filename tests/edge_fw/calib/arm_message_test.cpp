@@ -10,14 +10,14 @@ namespace {
 TEST(ArmMessage, JsonLine_RoundTripsThePose) {
   GraspOptions options;
   options.grasp_height_mm = 35.0;
-  const Result<GraspPose> pose =
+  const int8::Result<GraspPose> pose =
       to_grasp_pose({120.5, 99.25, 46.2, 12, 0.7}, testing::sim_topdown(), options);
   ASSERT_TRUE(pose);
   const ArmGraspMessage m{42, 1234567890123ULL, *pose};
   const std::string line = to_json_line(m);
   EXPECT_EQ(line.find('\n'), std::string::npos);
   EXPECT_EQ(line.rfind("{\"type\":\"edgegrasp.grasp_pose\",\"version\":1,", 0), 0U) << line;
-  const Result<ArmGraspMessage> back = parse_arm_message(line);
+  const int8::Result<ArmGraspMessage> back = parse_arm_message(line);
   ASSERT_TRUE(back) << back.error().describe();
   EXPECT_EQ(back->frame_seq, 42U);
   EXPECT_EQ(back->capture_time_us, 1234567890123ULL);
@@ -32,10 +32,10 @@ TEST(ArmMessage, JsonLine_RoundTripsThePose) {
 TEST(ArmMessage, Parse_RefusesOtherMessages) {
   EXPECT_EQ(parse_arm_message("{\"type\":\"x\",\"version\":1}").error().where, "type");
   EXPECT_EQ(parse_arm_message("{\"type\":\"edgegrasp.grasp_pose\",\"version\":2}").error().code,
-            ErrorCode::kBadVersion);
+            int8::ErrorCode::kBadVersion);
   EXPECT_EQ(parse_arm_message("{\"type\":\"edgegrasp.grasp_pose\",\"version\":1}").error().code,
-            ErrorCode::kMissingField);
-  EXPECT_EQ(parse_arm_message("not json").error().code, ErrorCode::kParse);
+            int8::ErrorCode::kMissingField);
+  EXPECT_EQ(parse_arm_message("not json").error().code, int8::ErrorCode::kParse);
 }
 
 TEST(ArmMessage, GripperWidth_IsTheOpeningPlusClearanceInMetres) {

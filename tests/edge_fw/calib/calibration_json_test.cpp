@@ -28,7 +28,7 @@ std::string edited(Edit edit) {
 }
 
 TEST(CalibrationJson, ShippedSimTopdown_LoadsAsTheSimulatedCamera) {
-  const Result<Calibration> c = load_calibration(kData + "sim_topdown.json");
+  const int8::Result<Calibration> c = load_calibration(kData + "sim_topdown.json");
   ASSERT_TRUE(c) << c.error().describe();
   const Calibration expected = testing::sim_topdown();
   EXPECT_EQ(c->intrinsics.image_width, 320);
@@ -52,7 +52,7 @@ TEST(CalibrationJson, SaveThenLoad_RoundTripsExactly) {
   c.fit = FitSummary{17, 0.412, 1.03};
   const std::string path = ::testing::TempDir() + "calib_round_trip.json";
   ASSERT_TRUE(save_calibration(c, path).ok());
-  const Result<Calibration> back = load_calibration(path);
+  const int8::Result<Calibration> back = load_calibration(path);
   ASSERT_TRUE(back) << back.error().describe();
   EXPECT_TRUE(back->T_base_camera.rotation == c.T_base_camera.rotation);
   EXPECT_TRUE(back->T_base_camera.translation == c.T_base_camera.translation);
@@ -84,71 +84,71 @@ TEST(CalibrationJson, LoadErrors_NameTheField) {
     ErrorCode code;
     const char* field;
   } cases[] = {
-      {edited([](json& j) { j.erase("version"); }), ErrorCode::kMissingField, "version"},
-      {edited([](json& j) { j["version"] = 2; }), ErrorCode::kBadVersion, "version"},
-      {edited([](json& j) { j["version"] = "1"; }), ErrorCode::kBadField, "version"},
-      {edited([](json& j) { j["intrinsics"].erase("fx"); }), ErrorCode::kMissingField,
+      {edited([](json& j) { j.erase("version"); }), int8::ErrorCode::kMissingField, "version"},
+      {edited([](json& j) { j["version"] = 2; }), int8::ErrorCode::kBadVersion, "version"},
+      {edited([](json& j) { j["version"] = "1"; }), int8::ErrorCode::kBadField, "version"},
+      {edited([](json& j) { j["intrinsics"].erase("fx"); }), int8::ErrorCode::kMissingField,
        "intrinsics.fx"},
-      {edited([](json& j) { j["intrinsics"]["fx"] = -277; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["fx"] = -277; }), int8::ErrorCode::kBadField,
        "intrinsics.fx"},
-      {edited([](json& j) { j["intrinsics"]["fy"] = 0; }), ErrorCode::kBadField, "intrinsics.fy"},
-      {edited([](json& j) { j["intrinsics"]["fx"] = "277"; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["fy"] = 0; }), int8::ErrorCode::kBadField, "intrinsics.fy"},
+      {edited([](json& j) { j["intrinsics"]["fx"] = "277"; }), int8::ErrorCode::kBadField,
        "intrinsics.fx"},
-      {edited([](json& j) { j["intrinsics"]["cx"] = 400.0; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["cx"] = 400.0; }), int8::ErrorCode::kBadField,
        "intrinsics.cx"},
-      {edited([](json& j) { j["intrinsics"]["image_width"] = 320.5; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["image_width"] = 320.5; }), int8::ErrorCode::kBadField,
        "intrinsics.image_width"},
-      {edited([](json& j) { j["intrinsics"]["image_height"] = 0; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["image_height"] = 0; }), int8::ErrorCode::kBadField,
        "intrinsics.image_height"},
-      {edited([](json& j) { j["intrinsics"]["pixel_origin"] = "middle"; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["pixel_origin"] = "middle"; }), int8::ErrorCode::kBadField,
        "intrinsics.pixel_origin"},
-      {edited([](json& j) { j["intrinsics"]["distortion"]["k4"] = 0.1; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["distortion"]["k4"] = 0.1; }), int8::ErrorCode::kBadField,
        "intrinsics.distortion.k4"},
-      {edited([](json& j) { j["intrinsics"]["distortion"]["k2"] = nullptr; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["intrinsics"]["distortion"]["k2"] = nullptr; }), int8::ErrorCode::kBadField,
        "intrinsics.distortion.k2"},
-      {edited([](json& j) { j.erase("intrinsics"); }), ErrorCode::kMissingField, "intrinsics"},
-      {edited([](json& j) { j.erase("T_base_camera"); }), ErrorCode::kMissingField,
+      {edited([](json& j) { j.erase("intrinsics"); }), int8::ErrorCode::kMissingField, "intrinsics"},
+      {edited([](json& j) { j.erase("T_base_camera"); }), int8::ErrorCode::kMissingField,
        "T_base_camera"},
-      {edited([](json& j) { j["T_base_camera"]["rotation"][1][0] = -0.9; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["T_base_camera"]["rotation"][1][0] = -0.9; }), int8::ErrorCode::kBadField,
        "T_base_camera.rotation"},
-      {edited([](json& j) { j["T_base_camera"]["rotation"][0][1] = 1.0; }), ErrorCode::kBadField,
+      {edited([](json& j) { j["T_base_camera"]["rotation"][0][1] = 1.0; }), int8::ErrorCode::kBadField,
        "T_base_camera.rotation"},  // det -1: a reflection
       {edited([](json& j) {
          j["T_base_camera"]["rotation"][2] = {0, 0};
        }),
-       ErrorCode::kBadField, "T_base_camera.rotation[2]"},
+       int8::ErrorCode::kBadField, "T_base_camera.rotation[2]"},
       {edited([](json& j) { j["T_base_camera"].erase("translation_mm"); }),
-       ErrorCode::kMissingField, "T_base_camera.translation_mm"},
+       int8::ErrorCode::kMissingField, "T_base_camera.translation_mm"},
       {edited([](json& j) { j["T_base_camera"]["translation_mm"][2] = "600"; }),
-       ErrorCode::kBadField, "T_base_camera.translation_mm[2]"},
+       int8::ErrorCode::kBadField, "T_base_camera.translation_mm[2]"},
       {edited([](json& j) {
          j["table"]["normal"] = {0, 0, 0.5};
        }),
-       ErrorCode::kBadField, "table.normal"},
-      {edited([](json& j) { j["table"]["offset_mm"] = 650; }), ErrorCode::kBadField, "table"},
-      {edited([](json& j) { j["table"]["height_mm"] = 10; }), ErrorCode::kBadField, "table"},
-      {edited([](json& j) { j["table"].erase("offset_mm"); }), ErrorCode::kMissingField,
+       int8::ErrorCode::kBadField, "table.normal"},
+      {edited([](json& j) { j["table"]["offset_mm"] = 650; }), int8::ErrorCode::kBadField, "table"},
+      {edited([](json& j) { j["table"]["height_mm"] = 10; }), int8::ErrorCode::kBadField, "table"},
+      {edited([](json& j) { j["table"].erase("offset_mm"); }), int8::ErrorCode::kMissingField,
        "table.offset_mm"},
-      {edited([](json& j) { j["extrinsics"] = json::object(); }), ErrorCode::kBadField,
+      {edited([](json& j) { j["extrinsics"] = json::object(); }), int8::ErrorCode::kBadField,
        "extrinsics"},
       {edited([](json& j) {
          j["fit"] = {{"points", 3}, {"rms_px", -1}, {"max_px", 1}};
        }),
-       ErrorCode::kBadField, "fit.rms_px"},
-      {"[1, 2]", ErrorCode::kBadField, "(top level)"},
+       int8::ErrorCode::kBadField, "fit.rms_px"},
+      {"[1, 2]", int8::ErrorCode::kBadField, "(top level)"},
   };
   for (const auto& c : cases) {
-    const Result<Calibration> r = parse_calibration(c.text);
+    const int8::Result<Calibration> r = parse_calibration(c.text);
     ASSERT_FALSE(r) << c.field;
     EXPECT_EQ(r.error().code, c.code) << c.field << ": " << r.error().describe();
     EXPECT_EQ(r.error().where, c.field) << r.error().describe();
     EXPECT_NE(r.error().describe().find(c.field), std::string::npos);
   }
-  const Result<Calibration> not_json = parse_calibration("{\"version\": 1,");
+  const int8::Result<Calibration> not_json = parse_calibration("{\"version\": 1,");
   ASSERT_FALSE(not_json);
-  EXPECT_EQ(not_json.error().code, ErrorCode::kParse);
-  const Result<Calibration> no_file = load_calibration(kData + "no_such_file.json");
-  EXPECT_EQ(no_file.error().code, ErrorCode::kIo);
+  EXPECT_EQ(not_json.error().code, int8::ErrorCode::kParse);
+  const int8::Result<Calibration> no_file = load_calibration(kData + "no_such_file.json");
+  EXPECT_EQ(no_file.error().code, int8::ErrorCode::kIo);
 }
 
 // A rotation written with 7 digits passes and loads as an exact rotation.
@@ -164,7 +164,7 @@ TEST(CalibrationJson, RoundedRotation_IsReorthonormalised) {
       }
     }
   });
-  const Result<Calibration> c = parse_calibration(text);
+  const int8::Result<Calibration> c = parse_calibration(text);
   ASSERT_TRUE(c) << c.error().describe();
   EXPECT_LT(orthonormality_error(c->T_base_camera.rotation), 1e-14);
   EXPECT_LT((c->T_base_camera.rotation - truth.T_base_camera.rotation).cwiseAbs().maxCoeff(), 1e-7);
@@ -178,25 +178,25 @@ TEST(CalibrationJson, OptionalForms_TableHeightAndCentrePixelOrigin) {
     j["intrinsics"]["cy"] = 119.5;
     j["intrinsics"].erase("distortion");
   });
-  const Result<Calibration> c = parse_calibration(text);
+  const int8::Result<Calibration> c = parse_calibration(text);
   ASSERT_TRUE(c) << c.error().describe();
   EXPECT_DOUBLE_EQ(c->intrinsics.cx, 160.0);
   EXPECT_DOUBLE_EQ(c->intrinsics.cy, 120.0);
   EXPECT_TRUE(c->intrinsics.distortion.is_zero());
   EXPECT_TRUE(c->table.normal == Eigen::Vector3d::UnitZ());
   EXPECT_DOUBLE_EQ(c->table.offset_mm, 12.5);
-  const Result<Calibration> no_table =
+  const int8::Result<Calibration> no_table =
       parse_calibration(edited([](nlohmann::json& j) { j.erase("table"); }));
   ASSERT_TRUE(no_table);
   EXPECT_DOUBLE_EQ(no_table->table.offset_mm, 0.0);
 }
 
 TEST(CalibrationJson, IntrinsicsFile_NeedsOnlyVersionAndIntrinsics) {
-  const Result<Intrinsics> k = load_intrinsics(kData + "sim_intrinsics.json");
+  const int8::Result<Intrinsics> k = load_intrinsics(kData + "sim_intrinsics.json");
   ASSERT_TRUE(k) << k.error().describe();
   EXPECT_DOUBLE_EQ(k->fx, 277.0);
   EXPECT_TRUE(load_intrinsics(kData + "sim_topdown.json"));
-  const Result<Intrinsics> bad = parse_intrinsics(R"({"version": 1, "intrinsics": {"fx": 1}})");
+  const int8::Result<Intrinsics> bad = parse_intrinsics(R"({"version": 1, "intrinsics": {"fx": 1}})");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().where, "intrinsics.image_width");
 }

@@ -25,10 +25,10 @@ TEST(Calibration, PixelToTableThenBaseToPixel_RoundTrips) {
   for (double height : {0.0, 45.0, 200.0}) {
     for (double v = 0.0; v <= 240.0; v += 20.0) {
       for (double u = 0.0; u <= 320.0; u += 20.0) {
-        const Result<Eigen::Vector3d> p = pixel_to_table(c, {u, v}, height);
+        const int8::Result<Eigen::Vector3d> p = pixel_to_table(c, {u, v}, height);
         ASSERT_TRUE(p) << p.error().describe();
         EXPECT_NEAR(c.table.height_of(*p), height, 1e-9);
-        const Result<Eigen::Vector2d> back = base_to_pixel(c, *p);
+        const int8::Result<Eigen::Vector2d> back = base_to_pixel(c, *p);
         ASSERT_TRUE(back);
         EXPECT_NEAR((*back - Eigen::Vector2d(u, v)).norm(), 0.0, 1e-8) << u << "," << v;
       }
@@ -39,22 +39,22 @@ TEST(Calibration, PixelToTableThenBaseToPixel_RoundTrips) {
 // Table point -> pixel -> table point, for the simulated top-down camera: exact pinhole numbers.
 TEST(Calibration, BaseToPixelThenPixelToTable_TopDownNumbers) {
   const Calibration c = testing::sim_topdown();
-  const Result<Eigen::Vector2d> px = base_to_pixel(c, {400.0 + 60.0, 30.0, 0.0});
+  const int8::Result<Eigen::Vector2d> px = base_to_pixel(c, {400.0 + 60.0, 30.0, 0.0});
   ASSERT_TRUE(px);
   // base +x is image up, base +y image left: 600 mm away, 1 mm = 277 / 600 px.
   EXPECT_NEAR(px->x(), 160.0 - 30.0 * 277.0 / 600.0, 1e-12);
   EXPECT_NEAR(px->y(), 120.0 - 60.0 * 277.0 / 600.0, 1e-12);
-  const Result<Eigen::Vector3d> p = pixel_to_table(c, *px);
+  const int8::Result<Eigen::Vector3d> p = pixel_to_table(c, *px);
   ASSERT_TRUE(p);
   EXPECT_TRUE(p->isApprox(Eigen::Vector3d(460, 30, 0), 1e-12));
-  const Result<Eigen::Vector2d> behind = base_to_pixel(c, {400, 0, 700});
+  const int8::Result<Eigen::Vector2d> behind = base_to_pixel(c, {400, 0, 700});
   ASSERT_FALSE(behind);
-  EXPECT_EQ(behind.error().code, ErrorCode::kBehindCamera);
+  EXPECT_EQ(behind.error().code, int8::ErrorCode::kBehindCamera);
 }
 
 TEST(Calibration, PixelRay_DepthParameterIsTheCameraZ) {
   const Calibration c = tilted();
-  const Result<Ray> ray = pixel_ray(c, {37.0, 201.0});
+  const int8::Result<Ray> ray = pixel_ray(c, {37.0, 201.0});
   ASSERT_TRUE(ray);
   const Eigen::Vector3d at_500 = ray->origin + 500.0 * ray->direction;
   EXPECT_NEAR(c.T_base_camera.inverse().apply(at_500).z(), 500.0, 1e-9);
@@ -82,7 +82,7 @@ TEST(Calibration, Validate_RefusesBadPosesAndPlanes) {
 
 TEST(Calibration, AtResolution_ScalesOnlyTheIntrinsics) {
   const Calibration c = tilted();
-  const Result<Calibration> big = at_resolution(c, 640, 480);
+  const int8::Result<Calibration> big = at_resolution(c, 640, 480);
   ASSERT_TRUE(big);
   EXPECT_DOUBLE_EQ(big->intrinsics.fx, 554.0);
   EXPECT_TRUE(big->T_base_camera.rotation == c.T_base_camera.rotation);
@@ -94,15 +94,15 @@ TEST(Calibration, AtResolution_ScalesOnlyTheIntrinsics) {
 TEST(Intersect, ParallelAndBehindRaysAreRefused) {
   const TablePlane table;
   const Ray level{{0, 0, 100}, {1, 0, 0}};
-  EXPECT_EQ(intersect(level, table).error().code, ErrorCode::kRayParallel);
+  EXPECT_EQ(intersect(level, table).error().code, int8::ErrorCode::kRayParallel);
   const Ray up{{0, 0, 100}, {0.3, 0, 1}};
-  EXPECT_EQ(intersect(up, table).error().code, ErrorCode::kBehindCamera);
+  EXPECT_EQ(intersect(up, table).error().code, int8::ErrorCode::kBehindCamera);
   const Ray down{{0, 0, 100}, {0.5, 0, -1}};
-  const Result<Eigen::Vector3d> hit = intersect(down, table, 20.0);
+  const int8::Result<Eigen::Vector3d> hit = intersect(down, table, 20.0);
   ASSERT_TRUE(hit);
   EXPECT_TRUE(hit->isApprox(Eigen::Vector3d(40, 0, 20)));
   const Ray nan{{0, 0, std::nan("")}, {0, 0, -1}};
-  EXPECT_EQ(intersect(nan, table).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(intersect(nan, table).error().code, int8::ErrorCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -40,7 +40,7 @@ GraspPx grasp_between(const Calibration& c, const Eigen::Vector3d& p0, const Eig
 // Given the simulated top-down camera (600 mm, fx = 277 px), when a grasp 46.2 px wide lies at the
 // image centre, then the opening is 46.2 * 600 / 277 = 100.0722 mm.
 TEST(GraspPose, TopDownOpening_46p2PxAt600MmIs100p07Mm) {
-  const Result<GraspPose> pose = to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown());
+  const int8::Result<GraspPose> pose = to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown());
   ASSERT_TRUE(pose) << pose.error().describe();
   EXPECT_NEAR(pose->opening_mm, 46.2 * 600.0 / 277.0, 1e-9);
   EXPECT_NEAR(pose->opening_mm, 100.0722, 1e-4);
@@ -53,14 +53,14 @@ TEST(GraspPose, TopDownOpening_46p2PxAt600MmIs100p07Mm) {
 // Image x is base -y in the simulated camera: angle 0 closes along base y (yaw -pi/2, which the
 // wrap keeps), angle pi/2 (image down = base -x) closes along base x (yaw 0).
 TEST(GraspPose, TopDownYaw_FollowsTheCameraMounting) {
-  const Result<GraspPose> along_u = to_grasp_pose({160, 120, 40, 10, 0}, sim_topdown());
+  const int8::Result<GraspPose> along_u = to_grasp_pose({160, 120, 40, 10, 0}, sim_topdown());
   ASSERT_TRUE(along_u);
   EXPECT_NEAR(along_u->yaw_rad, -kPi / 2, 1e-12);
-  const Result<GraspPose> along_v =
+  const int8::Result<GraspPose> along_v =
       to_grasp_pose({160, 120, 40, 10, kPi / 2 - 1e-12}, sim_topdown());
   ASSERT_TRUE(along_v);
   EXPECT_NEAR(along_v->yaw_rad, 0.0, 1e-9);
-  const Result<GraspPose> diag = to_grasp_pose({160, 120, 40, 10, kPi / 4}, sim_topdown());
+  const int8::Result<GraspPose> diag = to_grasp_pose({160, 120, 40, 10, kPi / 4}, sim_topdown());
   ASSERT_TRUE(diag);
   // (cos, sin)(pi/4) in the image = base (-1, -1)/sqrt2, a turn of -3pi/4, wrapped to +pi/4.
   EXPECT_NEAR(diag->yaw_rad, kPi / 4, 1e-12);
@@ -72,7 +72,7 @@ TEST(GraspPose, TopDownYaw_FollowsTheCameraMounting) {
 TEST(GraspPose, GraspHeight_LiftsThePlaneOfTheJaws) {
   GraspOptions options;
   options.grasp_height_mm = 90.0;
-  const Result<GraspPose> pose = to_grasp_pose({200, 100, 46.2, 12, 0.3}, sim_topdown(), options);
+  const int8::Result<GraspPose> pose = to_grasp_pose({200, 100, 46.2, 12, 0.3}, sim_topdown(), options);
   ASSERT_TRUE(pose) << pose.error().describe();
   EXPECT_NEAR(pose->opening_mm, 46.2 * (600.0 - 90.0) / 277.0, 1e-9);
   EXPECT_NEAR(pose->position_mm.z(), 90.0, 1e-9);
@@ -85,7 +85,7 @@ TEST(GraspPose, DepthOption_PlacesTheJawsAtThatDepth) {
   GraspOptions options;
   options.depth_mm = 450.0;
   options.grasp_height_mm = 10.0;  // ignored
-  const Result<GraspPose> pose = to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown(), options);
+  const int8::Result<GraspPose> pose = to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown(), options);
   ASSERT_TRUE(pose) << pose.error().describe();
   EXPECT_NEAR(pose->height_above_table_mm, 150.0, 1e-9);
   EXPECT_NEAR(pose->opening_mm, 46.2 * 450.0 / 277.0, 1e-9);
@@ -105,7 +105,7 @@ TEST(GraspPose, TiltedCamera_RecoversOpeningYawAndPosition) {
     const Eigen::Vector3d p0 = centre - half;
     const Eigen::Vector3d p1 = centre + half;
     const GraspPx g = grasp_between(c, p0, p1);
-    const Result<GraspPose> pose = to_grasp_pose(g, c, options);
+    const int8::Result<GraspPose> pose = to_grasp_pose(g, c, options);
     ASSERT_TRUE(pose) << pose.error().describe();
     EXPECT_NEAR(pose->opening_mm, 80.0, 1e-6) << yaw_deg;
     EXPECT_NEAR(pose->yaw_rad, yaw, 1e-9) << yaw_deg;
@@ -118,10 +118,10 @@ TEST(GraspPose, TiltedCamera_RecoversOpeningYawAndPosition) {
 // A grasp turned by pi (or any multiple) is the same grasp: the same yaw, opening and centre.
 TEST(GraspPose, YawWrap_HalfTurnsGiveTheSameGrasp) {
   const Calibration c = tilted_calibration();
-  const Result<GraspPose> ref = to_grasp_pose({150, 130, 50, 10, 1.2}, c);
+  const int8::Result<GraspPose> ref = to_grasp_pose({150, 130, 50, 10, 1.2}, c);
   ASSERT_TRUE(ref);
   for (double turn : {-2.0, -1.0, 1.0, 3.0}) {
-    const Result<GraspPose> p = to_grasp_pose({150, 130, 50, 10, 1.2 + turn * kPi}, c);
+    const int8::Result<GraspPose> p = to_grasp_pose({150, 130, 50, 10, 1.2 + turn * kPi}, c);
     ASSERT_TRUE(p);
     EXPECT_NEAR(p->yaw_rad, ref->yaw_rad, 1e-9) << turn;
     EXPECT_NEAR(p->opening_mm, ref->opening_mm, 1e-9);
@@ -159,9 +159,9 @@ TEST(GraspPose, ResolutionScaling_640x480IntrinsicsFor320x240Grasps) {
   at_model.image_width = 320;
   at_model.image_height = 240;
   const GraspPx g{101.5, 77.25, 46.2, 12.0, 0.4};
-  const Result<GraspPose> scaled = to_grasp_pose(g, sensor, at_model);
-  const Result<GraspPose> native = to_grasp_pose(g, sim_topdown());
-  const Result<GraspPose> full =
+  const int8::Result<GraspPose> scaled = to_grasp_pose(g, sensor, at_model);
+  const int8::Result<GraspPose> native = to_grasp_pose(g, sim_topdown());
+  const int8::Result<GraspPose> full =
       to_grasp_pose({2 * g.cx, 2 * g.cy, 2 * g.width, 24.0, g.angle}, sensor);
   ASSERT_TRUE(scaled && native && full);
   for (const GraspPose* p : {&*native, &*full}) {
@@ -178,7 +178,7 @@ TEST(GraspPose, ApproachAlongRay_PointsFromTheCameraToTheGrasp) {
   const Calibration c = tilted_calibration();
   GraspOptions options;
   options.approach = ApproachAxis::kAlongRay;
-  const Result<GraspPose> p = to_grasp_pose({60, 200, 40, 10, -0.7}, c, options);
+  const int8::Result<GraspPose> p = to_grasp_pose({60, 200, 40, 10, -0.7}, c, options);
   ASSERT_TRUE(p) << p.error().describe();
   const Eigen::Vector3d to_grasp = (p->position_mm - c.T_base_camera.translation).normalized();
   EXPECT_GT(p->approach.dot(to_grasp), 0.9999);
@@ -195,25 +195,25 @@ TEST(GraspPose, ApproachAlongRay_PointsFromTheCameraToTheGrasp) {
 TEST(GraspPose, Refuses_RayParallelToThePlaneAndPlaneBehindTheCamera) {
   Calibration c = sim_topdown();
   c.T_base_camera = look_at({0, 0, 300}, {1000, 0, 300}, -Eigen::Vector3d::UnitZ());
-  const Result<GraspPose> parallel = to_grasp_pose({160, 120, 20, 10, 0}, c);
+  const int8::Result<GraspPose> parallel = to_grasp_pose({160, 120, 20, 10, 0}, c);
   ASSERT_FALSE(parallel);
-  EXPECT_EQ(parallel.error().code, ErrorCode::kRayParallel);
+  EXPECT_EQ(parallel.error().code, int8::ErrorCode::kRayParallel);
   EXPECT_EQ(parallel.error().where, "grasp.centre");
-  const Result<GraspPose> away = to_grasp_pose({160, 60, 20, 10, 0}, c);
+  const int8::Result<GraspPose> away = to_grasp_pose({160, 60, 20, 10, 0}, c);
   ASSERT_FALSE(away);
-  EXPECT_EQ(away.error().code, ErrorCode::kBehindCamera);
+  EXPECT_EQ(away.error().code, int8::ErrorCode::kBehindCamera);
   // Below the horizon the same camera is fine.
   EXPECT_TRUE(to_grasp_pose({160, 200, 20, 10, 0}, c));
   // A rectangle whose centre hits the table but one of whose jaws is above the horizon.
-  const Result<GraspPose> jaw = to_grasp_pose({160, 125, 40, 10, kPi / 2 - 0.01}, c);
+  const int8::Result<GraspPose> jaw = to_grasp_pose({160, 125, 40, 10, kPi / 2 - 0.01}, c);
   ASSERT_FALSE(jaw);
   EXPECT_EQ(jaw.error().where, "grasp.jaw[0]");
   // A grasp height above the camera puts the plane behind it even for a top-down camera.
   GraspOptions high;
   high.grasp_height_mm = 700.0;
-  const Result<GraspPose> above = to_grasp_pose({160, 120, 20, 10, 0}, sim_topdown(), high);
+  const int8::Result<GraspPose> above = to_grasp_pose({160, 120, 20, 10, 0}, sim_topdown(), high);
   ASSERT_FALSE(above);
-  EXPECT_EQ(above.error().code, ErrorCode::kBehindCamera);
+  EXPECT_EQ(above.error().code, int8::ErrorCode::kBehindCamera);
 }
 
 TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
@@ -229,9 +229,9 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
       {{160, 120, 20, 10, kNan}, "grasp.angle"}, {{160, 120, -1, 10, 0}, "grasp.width"},
       {{160, 120, 20, -2, 0}, "grasp.height"}};
   for (const auto& t : cases) {
-    const Result<GraspPose> p = to_grasp_pose(t.g, c);
+    const int8::Result<GraspPose> p = to_grasp_pose(t.g, c);
     ASSERT_FALSE(p) << t.field;
-    EXPECT_EQ(p.error().code, ErrorCode::kInvalidArgument) << t.field;
+    EXPECT_EQ(p.error().code, int8::ErrorCode::kInvalidArgument) << t.field;
     EXPECT_EQ(p.error().where, t.field);
   }
   GraspOptions o;
@@ -244,7 +244,7 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
   EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().where, "options.depth_mm");
   o = {};
   o.image_width = 320;  // height left 0
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().code, int8::ErrorCode::kInvalidArgument);
   Calibration bad = c;
   bad.intrinsics.fx = kNan;
   EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, bad).error().where, "intrinsics.fx");
@@ -252,7 +252,7 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
 
 // A zero-width grasp is still a grasp: opening 0, the yaw from the angle.
 TEST(GraspPose, ZeroWidth_GivesZeroOpeningAndTheYawOfTheAngle) {
-  const Result<GraspPose> p = to_grasp_pose({160, 120, 0.0, 0.0, kPi / 2 - 1e-9}, sim_topdown());
+  const int8::Result<GraspPose> p = to_grasp_pose({160, 120, 0.0, 0.0, kPi / 2 - 1e-9}, sim_topdown());
   ASSERT_TRUE(p);
   EXPECT_DOUBLE_EQ(p->opening_mm, 0.0);
   EXPECT_DOUBLE_EQ(p->plate_mm, 0.0);

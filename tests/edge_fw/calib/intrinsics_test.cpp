@@ -21,7 +21,7 @@ TEST(Intrinsics, UndistortThenProject_RoundTripsEveryPixel) {
   for (const Intrinsics& k : {testing::sim_intrinsics(), distorted()}) {
     for (double v = 0.0; v <= 240.0; v += 7.5) {
       for (double u = 0.0; u <= 320.0; u += 8.0) {
-        const Result<Eigen::Vector2d> n = undistort(k, {u, v});
+        const int8::Result<Eigen::Vector2d> n = undistort(k, {u, v});
         ASSERT_TRUE(n) << u << "," << v << ": " << n.error().describe();
         for (double depth : {1.0, 600.0}) {
           const Eigen::Vector2d back = project(k, depth * Eigen::Vector3d(n->x(), n->y(), 1.0));
@@ -37,7 +37,7 @@ TEST(Intrinsics, ProjectThenUndistort_RoundTripsCameraPoints) {
   const Intrinsics k = distorted();
   const Eigen::Vector3d p(-120.0, 75.0, 480.0);
   const Eigen::Vector2d px = project(k, p);
-  const Result<Eigen::Vector2d> n = undistort(k, px);
+  const int8::Result<Eigen::Vector2d> n = undistort(k, px);
   ASSERT_TRUE(n);
   EXPECT_NEAR(n->x(), p.x() / p.z(), 1e-12);
   EXPECT_NEAR(n->y(), p.y() / p.z(), 1e-12);
@@ -48,9 +48,9 @@ TEST(Intrinsics, Undistort_RefusesPixelsWhereTheModelFolds) {
   Intrinsics k = testing::sim_intrinsics();
   k.distortion.k1 = -0.4;  // r_d = r (1 - 0.4 r^2) peaks at r = 0.91, r_d = 0.61 (169 px)
   EXPECT_TRUE(undistort(k, {160.0 + 150.0, 120.0}));
-  const Result<Eigen::Vector2d> n = undistort(k, {160.0 + 200.0, 120.0});
+  const int8::Result<Eigen::Vector2d> n = undistort(k, {160.0 + 200.0, 120.0});
   ASSERT_FALSE(n);
-  EXPECT_EQ(n.error().code, ErrorCode::kOutsideModel);
+  EXPECT_EQ(n.error().code, int8::ErrorCode::kOutsideModel);
   EXPECT_FALSE(undistort(k, {std::numeric_limits<double>::quiet_NaN(), 0.0}));
 }
 
@@ -62,7 +62,7 @@ TEST(Intrinsics, ScaledTo_HalfResolutionHalvesFocalAndPrincipalPoint) {
   k.fy = 556.0;
   k.cx = 322.0;
   k.cy = 236.0;
-  const Result<Intrinsics> half = scaled_to(k, 320, 240);
+  const int8::Result<Intrinsics> half = scaled_to(k, 320, 240);
   ASSERT_TRUE(half);
   EXPECT_DOUBLE_EQ(half->fx, 277.0);
   EXPECT_DOUBLE_EQ(half->fy, 278.0);
@@ -117,7 +117,7 @@ TEST(Intrinsics, Validate_NamesTheFieldOutOfRange) {
     Intrinsics k = testing::sim_intrinsics();
     c.edit(k);
     const Error e = validate(k).error();
-    EXPECT_EQ(e.code, ErrorCode::kBadField) << c.field;
+    EXPECT_EQ(e.code, int8::ErrorCode::kBadField) << c.field;
     EXPECT_EQ(e.where, c.field);
   }
 }

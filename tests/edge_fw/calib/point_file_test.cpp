@@ -6,7 +6,7 @@ namespace edgegrasp::edge_fw::calib {
 namespace {
 
 TEST(PointFile, Parse_HeaderCommentsAndSpaces) {
-  const Result<std::vector<PointCorrespondence>> pts = parse_point_csv(
+  const int8::Result<std::vector<PointCorrespondence>> pts = parse_point_csv(
       "# marked on 2024-06-01\n"
       "u, v, x_mm, y_mm\n"
       "\n"
@@ -33,7 +33,7 @@ TEST(PointFile, Parse_NamesTheBadLine) {
        {"1,2,3\n", "1,2,3,4,5\n", "1,2,x,4\n", "1,2,3,nan\n", "1,2,,4\n", "1,2,3,4e999\n"}) {
     const auto pts = parse_point_csv(std::string("u,v,x_mm,y_mm\n1,2,3,4\n# ok\n") + bad);
     ASSERT_FALSE(pts) << bad;
-    EXPECT_EQ(pts.error().code, ErrorCode::kParse);
+    EXPECT_EQ(pts.error().code, int8::ErrorCode::kParse);
     EXPECT_EQ(pts.error().where, "line 4") << bad;
   }
 }
@@ -41,7 +41,7 @@ TEST(PointFile, Parse_NamesTheBadLine) {
 TEST(PointFile, Load_MissingFileIsAnIoError) {
   const auto pts = load_point_csv("/nonexistent/points.csv");
   ASSERT_FALSE(pts);
-  EXPECT_EQ(pts.error().code, ErrorCode::kIo);
+  EXPECT_EQ(pts.error().code, int8::ErrorCode::kIo);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ std::vector<PointCorrespondence> grid_points(const Intrinsics& k, const RigidTra
   for (int i = 0; i < nx; ++i) {
     for (int j = 0; j < ny; ++j) {
       const Eigen::Vector2d xy(200.0 + 460.0 * i / (nx - 1), -240.0 + 520.0 * j / (ny - 1));
-      const Result<Eigen::Vector2d> px = base_to_pixel(c, {xy.x(), xy.y(), 0.0});
+      const int8::Result<Eigen::Vector2d> px = base_to_pixel(c, {xy.x(), xy.y(), 0.0});
       if (!px || px->x() < 4 || px->x() > k.image_width - 4 || px->y() < 4 ||
           px->y() > k.image_height - 4) {
         continue;
@@ -55,7 +55,7 @@ TEST(TableFit, ExactPoints_RecoverThePoseToRounding) {
   const RigidTransform truth = tilted_pose();
   const auto pts = grid_points(k, truth, 6, 5, 0.0, 1);
   ASSERT_GE(pts.size(), 20U);
-  const Result<FitResult> fit = fit_table_extrinsic(k, pts);
+  const int8::Result<FitResult> fit = fit_table_extrinsic(k, pts);
   ASSERT_TRUE(fit) << fit.error().describe();
   EXPECT_LT((fit->T_table_camera.translation - truth.translation).norm(), 1e-6);
   EXPECT_LT(testing::rotation_angle(fit->T_table_camera.rotation, truth.rotation), 1e-9);
@@ -75,7 +75,7 @@ TEST(TableFit, NoisyPoints_RecoverThePoseAndReportAPlausibleRms) {
   for (std::uint64_t seed : {11U, 12U, 13U, 14U, 15U}) {
     const auto pts = grid_points(k, truth, 8, 6, 0.5, seed);
     ASSERT_GE(pts.size(), 30U);
-    const Result<FitResult> fit = fit_table_extrinsic(k, pts);
+    const int8::Result<FitResult> fit = fit_table_extrinsic(k, pts);
     ASSERT_TRUE(fit) << fit.error().describe();
     const double dt = (fit->T_table_camera.translation - truth.translation).norm();
     const double dr = testing::rotation_angle(fit->T_table_camera.rotation, truth.rotation);
@@ -104,7 +104,7 @@ TEST(TableFit, NoisyPoints_RecoverThePoseAndReportAPlausibleRms) {
 TEST(TableFit, TableHeight_RaisesTheCalibration) {
   const Intrinsics k = testing::sim_intrinsics();
   const RigidTransform truth = tilted_pose();
-  const Result<FitResult> fit = fit_table_extrinsic(k, grid_points(k, truth, 5, 4, 0.0, 1));
+  const int8::Result<FitResult> fit = fit_table_extrinsic(k, grid_points(k, truth, 5, 4, 0.0, 1));
   ASSERT_TRUE(fit);
   const Calibration c = calibration_from_fit(k, *fit, 75.0);
   EXPECT_TRUE(validate(c).ok());
@@ -125,7 +125,7 @@ TEST(TableFit, FourPoints_AreEnough) {
                                     Eigen::Vector2d(480, 120), Eigen::Vector2d(350, 90)}) {
     pts.push_back({*base_to_pixel(c, {xy.x(), xy.y(), 0}), xy});
   }
-  const Result<FitResult> fit = fit_table_extrinsic(k, pts);
+  const int8::Result<FitResult> fit = fit_table_extrinsic(k, pts);
   ASSERT_TRUE(fit) << fit.error().describe();
   EXPECT_LT((fit->T_table_camera.translation - c.T_base_camera.translation).norm(), 1e-6);
 }
@@ -143,34 +143,34 @@ TEST(TableFit, Refuses_DegenerateInput) {
 
   // Fewer than 4.
   const std::vector<PointCorrespondence> three(good.begin(), good.begin() + 3);
-  EXPECT_EQ(fit_table_extrinsic(k, three).error().code, ErrorCode::kTooFewPoints);
-  EXPECT_EQ(fit_table_extrinsic(k, {}).error().code, ErrorCode::kTooFewPoints);
+  EXPECT_EQ(fit_table_extrinsic(k, three).error().code, int8::ErrorCode::kTooFewPoints);
+  EXPECT_EQ(fit_table_extrinsic(k, {}).error().code, int8::ErrorCode::kTooFewPoints);
 
   // A duplicate table position (even with a different pixel) and a duplicate pixel.
   auto dup = good;
   dup.push_back({good[2].pixel + Eigen::Vector2d(3, 0), good[2].table_mm});
-  const Result<FitResult> d = fit_table_extrinsic(k, dup);
+  const int8::Result<FitResult> d = fit_table_extrinsic(k, dup);
   ASSERT_FALSE(d);
-  EXPECT_EQ(d.error().code, ErrorCode::kDegenerate);
+  EXPECT_EQ(d.error().code, int8::ErrorCode::kDegenerate);
   EXPECT_NE(d.error().message.find("duplicates"), std::string::npos) << d.error().message;
   auto dup_px = good;
   dup_px.push_back({good[4].pixel, good[4].table_mm + Eigen::Vector2d(10, 0)});
-  EXPECT_EQ(fit_table_extrinsic(k, dup_px).error().code, ErrorCode::kDegenerate);
+  EXPECT_EQ(fit_table_extrinsic(k, dup_px).error().code, int8::ErrorCode::kDegenerate);
 
   // All collinear on the table.
   std::vector<PointCorrespondence> line;
   for (int i = 0; i < 8; ++i) line.push_back(at(300 + 30 * i, -50 + 10 * i));
-  const Result<FitResult> l = fit_table_extrinsic(k, line);
+  const int8::Result<FitResult> l = fit_table_extrinsic(k, line);
   ASSERT_FALSE(l);
-  EXPECT_EQ(l.error().code, ErrorCode::kDegenerate);
+  EXPECT_EQ(l.error().code, int8::ErrorCode::kDegenerate);
   EXPECT_NE(l.error().message.find("collinear"), std::string::npos);
 
   // Four points, three of them on a line.
   const std::vector<PointCorrespondence> three_on_a_line = {at(320, -40), at(400, 0), at(480, 40),
                                                             at(420, 120)};
-  const Result<FitResult> t = fit_table_extrinsic(k, three_on_a_line);
+  const int8::Result<FitResult> t = fit_table_extrinsic(k, three_on_a_line);
   ASSERT_FALSE(t);
-  EXPECT_EQ(t.error().code, ErrorCode::kDegenerate);
+  EXPECT_EQ(t.error().code, int8::ErrorCode::kDegenerate);
 
   // Non-finite values.
   auto nan = good;
@@ -188,9 +188,9 @@ TEST(TableFit, Refuses_LeftHandedTableAxes) {
   const Intrinsics k = testing::sim_intrinsics();
   auto pts = grid_points(k, tilted_pose(), 5, 4, 0.0, 1);
   for (auto& p : pts) std::swap(p.table_mm.x(), p.table_mm.y());
-  const Result<FitResult> fit = fit_table_extrinsic(k, pts);
+  const int8::Result<FitResult> fit = fit_table_extrinsic(k, pts);
   ASSERT_FALSE(fit);
-  EXPECT_EQ(fit.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(fit.error().code, int8::ErrorCode::kInvalidArgument);
   EXPECT_NE(fit.error().message.find("left-handed"), std::string::npos) << fit.error().message;
 }
 

@@ -10,26 +10,26 @@
 #include <string>
 #include <vector>
 
-#include "../golden_files.hpp"
-#include "edgegrasp/edge_fw/codec/hyperprior.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
+#include "edgegrasp/int8/codec/hyperprior.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
-#include "edgegrasp/edge_fw/model/graph_runner.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/graph_runner.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/entropy/rans_decoder.hpp"
 #include "edgegrasp/entropy/rans_indexed.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {
 
-using test::read_file;
+using test_support::read_file;
 using Bytes = std::vector<std::uint8_t>;
 
 std::string data_dir() {
   return std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/codec_v2/";
 }
 
-model::ModelFile load(const std::string& path) {
-  auto r = model::load_model(read_file(path));
+int8::model::ModelFile load(const std::string& path) {
+  auto r = int8::model::load_model(read_file(path));
   if (!r) throw std::runtime_error(path + " refused: " + r.error().describe());
   return std::move(r).value();
 }
@@ -96,16 +96,16 @@ std::vector<Vector> read_vectors() {
 
 class CodecV2Golden : public ::testing::Test {
  protected:
-  model::ModelFile encoder = load(test::golden_dir() + "random_model.egm");
-  model::ModelFile h_a = load(data_dir() + "hyper_encoder.egm");
-  model::ModelFile h_s = load(data_dir() + "hyper_decoder.egm");
+  int8::model::ModelFile encoder = load(test_support::golden_dir() + "random_model.egm");
+  int8::model::ModelFile h_a = load(data_dir() + "hyper_encoder.egm");
+  int8::model::ModelFile h_s = load(data_dir() + "hyper_decoder.egm");
   entropy::CodingTables tables = scale_tables();
   std::vector<Vector> vectors = read_vectors();
 };
 
 // Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
-template <class Net>  // GraphRunner or ScaleIndexer: tensor(t) by the file's tensor ids
-void expect_intermediates(const Net& r, const model::ModelFile& m, const std::string& prefix,
+template <class Net>  // GraphRunner or int8::codec::ScaleIndexer: tensor(t) by the file's tensor ids
+void expect_intermediates(const Net& r, const int8::model::ModelFile& m, const std::string& prefix,
                           const std::string& what) {
   for (std::uint32_t t = 1; t + 1 < m.tensors.size(); ++t) {
     const std::string file = prefix + ".t" + std::to_string(t) + ".i8";
@@ -123,21 +123,21 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
     const Bytes want_v = read_file(base + ".v.i8"), want_k = read_file(base + ".k.u8");
     const Bytes want_z_stream = read_file(base + ".z.rans");
     const Bytes want_y_stream = read_file(base + ".y.rans");
-    for (const kernels::Isa isa : kernels::supported_isas()) {
+    for (const int8::kernels::Isa isa : int8::kernels::supported_isas()) {
       for (const std::uint32_t threads : {1u, 2u}) {
-        const std::string what = vec.name + ", " + std::string(kernels::isa_name(isa)) + ", " +
+        const std::string what = vec.name + ", " + std::string(int8::kernels::isa_name(isa)) + ", " +
                                  std::to_string(threads) + " thread(s)";
         SCOPED_TRACE(what);
-        const model::RunnerOptions opt{.plan = model::ArenaPlan::kKeepAll,
+        const int8::model::RunnerOptions opt{.plan = int8::model::ArenaPlan::kKeepAll,
                                        .threads = threads,
                                        .min_split_work = 0,
                                        .measured_fallback = false};
-        auto enc = model::GraphRunner::create(encoder, vec.height, vec.width, isa, opt);
+        auto enc = int8::model::GraphRunner::create(encoder, vec.height, vec.width, isa, opt);
         ASSERT_TRUE(enc) << enc.error().describe();
         const auto y = enc->run(rgb);
         ASSERT_TRUE(y) << y.error().describe();
         ASSERT_TRUE(same(*y, want_y));
-        const model::TensorShape ys = enc->latent_shape();
+        const int8::model::TensorShape ys = enc->latent_shape();
 
         auto ha = codec::HyperEncoder::create(h_a, ys.h, ys.w, isa, opt);
         ASSERT_TRUE(ha) << ha.error().describe();
@@ -185,10 +185,10 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
 // network that does not upsample or does not end in CONV → D2S → CONV; a ẑ or y of the wrong
 // size), and size ẑ for any latent, 320×240's 30×40 included (ẑ 8×10, h_s's grid 32×40 cropped).
 TEST_F(CodecV2Golden, SizesAndRefusals) {
-  const kernels::Isa isa = kernels::best_isa();
+  const int8::kernels::Isa isa = int8::kernels::best_isa();
   const auto rgb_model = codec::HyperEncoder::create(encoder, 8, 8, isa);
   ASSERT_FALSE(rgb_model);
-  EXPECT_EQ(rgb_model.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(rgb_model.error().code, int8::ErrorCode::kInvalidArgument);
   const auto rgb_hs = codec::ScaleIndexer::create(encoder, 8, 8, isa);
   ASSERT_FALSE(rgb_hs);
   EXPECT_EQ(rgb_hs.error().describe(),
@@ -197,7 +197,7 @@ TEST_F(CodecV2Golden, SizesAndRefusals) {
   ASSERT_FALSE(h_a_as_hs);
   EXPECT_EQ(h_a_as_hs.error().describe(),
             "scale indexer: the model does not upsample both axes by one whole factor");
-  model::ModelFile no_d2s_last = h_s;  // without its last conv: ends in CONV → D2S
+  int8::model::ModelFile no_d2s_last = h_s;  // without its last conv: ends in CONV → D2S
   no_d2s_last.ops.pop_back();
   const auto bad_tail = codec::ScaleIndexer::create(no_d2s_last, 8, 8, isa);
   ASSERT_FALSE(bad_tail);

@@ -5,8 +5,8 @@
 
 #include <vector>
 
-#include "../golden_files.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
 #include "edgegrasp/protocol/payload.hpp"
 
@@ -15,9 +15,9 @@ namespace ep = edgegrasp::protocol;
 
 namespace {
 
-efw::model::ModelFile golden_model(std::vector<std::uint8_t>& bytes) {
-  bytes = efw::test::read_file(efw::test::golden_dir() + "random_model.egm");
-  auto loaded = efw::model::load_model(bytes);
+edgegrasp::int8::model::ModelFile golden_model(std::vector<std::uint8_t>& bytes) {
+  bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  auto loaded = edgegrasp::int8::model::load_model(bytes);
   if (!loaded) throw std::runtime_error(loaded.error().describe());
   return std::move(loaded).value();
 }
@@ -42,9 +42,9 @@ TEST(LatentFrame, WireModelIdIsTheIdBytesLittleEndian) {
 TEST(LatentFrame, CarriesShapeSizeStepAndBytesAndIsValid) {
   std::vector<std::uint8_t> bytes;
   const auto m = golden_model(bytes);
-  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa());
+  const auto enc = edgegrasp::int8::model::Encoder::create(m, 240, 320, edgegrasp::int8::kernels::best_isa());
   ASSERT_TRUE(enc) << enc.error().describe();
-  const auto stream = efw::test::read_file(efw::test::golden_dir() + "qvga_240x320.rans");
+  const auto stream = test_support::read_file(test_support::golden_dir() + "qvga_240x320.rans");
   const auto f = efw::codec::latent_frame(m, enc->latent_shape(), 240, 320, stream, 42);
   EXPECT_EQ(f.scheme, ep::Scheme::kLatent);
   EXPECT_EQ(f.channels, m.latent_channels());
@@ -65,9 +65,9 @@ TEST(LatentFrame, CarriesShapeSizeStepAndBytesAndIsValid) {
 TEST(LatentFrame, ViewBorrowsTheBitstreamAndEncodesLikeTheOwningFrame) {
   std::vector<std::uint8_t> bytes;
   const auto m = golden_model(bytes);
-  const auto enc = efw::model::Encoder::create(m, 240, 320, efw::kernels::best_isa());
+  const auto enc = edgegrasp::int8::model::Encoder::create(m, 240, 320, edgegrasp::int8::kernels::best_isa());
   ASSERT_TRUE(enc) << enc.error().describe();
-  const auto stream = efw::test::read_file(efw::test::golden_dir() + "qvga_240x320.rans");
+  const auto stream = test_support::read_file(test_support::golden_dir() + "qvga_240x320.rans");
   const auto v = efw::codec::latent_frame_view(m, enc->latent_shape(), 240, 320, stream, 42);
   EXPECT_EQ(v.data.data(), stream.data());
   EXPECT_EQ(v.data.size(), stream.size());

@@ -30,13 +30,13 @@ TEST(PpmFile, RefusesBadHeadersAndShortRasters) {
     const char* message_has;
   };
   const Case cases[] = {
-      {"P5\n1 1\n255\n\x01", ErrorCode::kBadMagic, "PPM header", "P6"},
-      {"P6\n1 1\n65535\n\x01\x02\x03", ErrorCode::kFieldOutOfRange, "PPM header", "maxval"},
-      {"P6\n2 2\n255\n\x01\x02\x03", ErrorCode::kTruncated, "PPM raster", "truncated: 3 of 12"},
-      {"P6\n99999 1\n255\n", ErrorCode::kFieldOutOfRange, "PPM header", "99999x1"},
-      {"P6\n0 1\n255\n", ErrorCode::kFieldOutOfRange, "PPM header", "size"},
-      {"P6", ErrorCode::kMalformed, "PPM header", "malformed"},
-      {"P6\n1 1\n255", ErrorCode::kMalformed, "PPM header", "malformed"},
+      {"P5\n1 1\n255\n\x01", int8::ErrorCode::kBadMagic, "PPM header", "P6"},
+      {"P6\n1 1\n65535\n\x01\x02\x03", int8::ErrorCode::kFieldOutOfRange, "PPM header", "maxval"},
+      {"P6\n2 2\n255\n\x01\x02\x03", int8::ErrorCode::kTruncated, "PPM raster", "truncated: 3 of 12"},
+      {"P6\n99999 1\n255\n", int8::ErrorCode::kFieldOutOfRange, "PPM header", "99999x1"},
+      {"P6\n0 1\n255\n", int8::ErrorCode::kFieldOutOfRange, "PPM header", "size"},
+      {"P6", int8::ErrorCode::kMalformed, "PPM header", "malformed"},
+      {"P6\n1 1\n255", int8::ErrorCode::kMalformed, "PPM header", "malformed"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);

@@ -1,4 +1,4 @@
-// libFuzzer target for edge_fw::model::load_model. Seeds: tests/data/fuzz_model_loader/, a
+// libFuzzer target for edgegrasp::int8::model::load_model. Seeds: tests/data/fuzz_model_loader/, a
 // hand-made 4-op model and the random/shipped encoders shrunk to 8 channels (same ops, kernels,
 // strides, activations, requantization and entropy tables; make_seed_models.py writes them).
 // With the full 266 KB models as seeds each input cost SHA-256 + CRC over 266 KB (twice when
@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/edge_fw/model/graph_runner.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/graph_runner.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/protocol/crc32c.hpp"
 
 #if EDGEGRASP_FUZZ_HAVE_OPENSSL
@@ -27,14 +27,14 @@ namespace {
 using namespace edgegrasp::edge_fw;
 
 void check_and_run(const std::vector<std::uint8_t>& bytes) {
-  const Result<model::ModelFile> r = model::load_model(bytes);
-  if (r.ok() != (r.error().code == ErrorCode::kOk)) std::abort();
+  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r = edgegrasp::int8::model::load_model(bytes);
+  if (r.ok() != (r.error().code == edgegrasp::int8::ErrorCode::kOk)) std::abort();
   if (!r) {
     // every refusal names its field
     if (r.error().where.empty() || r.error().message.empty()) std::abort();
     return;
   }
-  auto enc = model::GraphRunner::create(*r, 17, 23, kernels::best_isa());
+  auto enc = edgegrasp::int8::model::GraphRunner::create(*r, 17, 23, edgegrasp::int8::kernels::best_isa());
   if (!enc) return;
   std::vector<std::uint8_t> rgb(17 * 23 * 3, 77);
   const auto latent = enc->run(rgb);
@@ -64,9 +64,9 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> bytes(data, data + size);
-  const Result<model::ModelFile> first = model::load_model(bytes);
-  if (first.error().code != ErrorCode::kCrcMismatch &&
-      first.error().code != ErrorCode::kModelIdMismatch) {
+  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> first = edgegrasp::int8::model::load_model(bytes);
+  if (first.error().code != edgegrasp::int8::ErrorCode::kCrcMismatch &&
+      first.error().code != edgegrasp::int8::ErrorCode::kModelIdMismatch) {
     check_and_run(bytes);
     return 0;
   }

@@ -10,8 +10,8 @@
 #include <span>
 #include <string>
 
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_file.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/protocol/messages.hpp"
 
@@ -31,8 +31,8 @@ class FrameEncoder {
 };
 
 // The model's step and shapes come from the .egm; `model` must outlive the encoder. Refuses as
-// model::Encoder::create does (a size or thread count it cannot plan).
-Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile& model,
+// int8::model::Encoder::create does (a size or thread count it cannot plan).
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const int8::model::ModelFile& model,
                                                           std::string name, std::int32_t height,
                                                           std::int32_t width,
                                                           std::uint32_t threads);
