@@ -110,8 +110,8 @@ struct Totals {
 
 int run(const Options& o) {
   const auto model = load_edge_model(o.egm);
-  auto encoder = edgegrasp::int8::model::Encoder::create(model, o.height, o.width, edgegrasp::int8::kernels::best_isa(),
-                                             {.threads = o.threads});
+  auto encoder = edgegrasp::int8::model::Encoder::create(
+      model, o.height, o.width, edgegrasp::int8::kernels::best_isa(), {.threads = o.threads});
   if (!encoder) throw std::runtime_error("cannot plan the encoder: " + encoder.error().describe());
   const auto shape = encoder->latent_shape();
   const auto scenes = det::tools::load_cornell_folder(o.scenes);

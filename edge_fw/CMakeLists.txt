@@ -12,10 +12,12 @@ target_include_directories(edgegrasp_edge_fw_result INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(edgegrasp_edge_fw_result INTERFACE edgegrasp::int8_result)
 
-# The edge's latent codec: the v1 LATENT stream and frame over the int8 runtime.
+# The edge's latent codec over the int8 runtime: the v1 LATENT stream and frame, codec v2's
+# encoder (y → h_a → ẑ → h_s → k → the v2 FRAME data).
 add_library(edgegrasp_edge_fw
   codec/latent_coder.cpp
-  codec/latent_frame.cpp)
+  codec/latent_frame.cpp
+  codec/latent_encoder_v2.cpp)
 add_library(edgegrasp::edge_fw ALIAS edgegrasp_edge_fw)
 target_include_directories(edgegrasp_edge_fw PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

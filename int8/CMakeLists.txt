@@ -60,7 +60,9 @@ add_library(edgegrasp_int8
   model/graph_runner.cpp
   model/worker_pool.cpp
   model/measured_fallback.cpp
-  codec/hyperprior.cpp)
+  codec/hyperprior.cpp
+  codec/codec_bundle.cpp
+  codec/latent_stream_v2.cpp)
 add_library(edgegrasp::int8 ALIAS edgegrasp_int8)
 target_include_directories(edgegrasp_int8 PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

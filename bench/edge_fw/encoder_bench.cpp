@@ -53,7 +53,7 @@
 
 namespace {
 
-using namespace edgegrasp::edge_fw;
+using namespace edgegrasp::int8;
 
 std::string g_model_path = std::string(EDGEGRASP_SOURCE_DIR) + "/models/golden/random_model.egm";
 std::unique_ptr<edgegrasp::int8::model::ModelFile> g_model;
@@ -77,7 +77,8 @@ double real_factor(std::int32_t m, std::int32_t s) {
 // ---------------------------------------------------------------- XNNPACK on the same graph
 class XnnpackEncoder {
  public:
-  XnnpackEncoder(const edgegrasp::int8::model::ModelFile& m, const edgegrasp::int8::model::GraphRunner& plan, pthreadpool_t pool)
+  XnnpackEncoder(const edgegrasp::int8::model::ModelFile& m,
+                 const edgegrasp::int8::model::GraphRunner& plan, pthreadpool_t pool)
       : pool_(pool) {
     const auto& t = m.tensors;
     buffers_.resize(t.size());
@@ -196,8 +197,9 @@ cv::dnn::Net build_float_net(const edgegrasp::int8::model::ModelFile& m) {
       if (p.activation == edgegrasp::int8::kernels::Activation::kLeakyRelu ||
           p.activation == edgegrasp::int8::kernels::Activation::kRelu) {
         cv::dnn::LayerParams rp;
-        rp.set("negative_slope",
-               p.activation == edgegrasp::int8::kernels::Activation::kLeakyRelu ? c->leaky_alpha : 0.0f);
+        rp.set("negative_slope", p.activation == edgegrasp::int8::kernels::Activation::kLeakyRelu
+                                     ? c->leaky_alpha
+                                     : 0.0f);
         const int r = net.addLayer(name + "_act", "ReLU", rp);
         net.connect(id, 0, r, 0);
         id = r;
@@ -257,7 +259,8 @@ void BM_Edgegrasp(benchmark::State& state, int size, std::uint32_t threads, bool
 
 void BM_Xnnpack(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w,
+                                                          edgegrasp::int8::kernels::best_isa());
   pthreadpool_t pool = all ? pthreadpool_create(all_threads()) : nullptr;
   {
     XnnpackEncoder x(*g_model, *plan, pool);
@@ -270,7 +273,8 @@ void BM_Xnnpack(benchmark::State& state, int size, int all) {
 
 void BM_OpenCvFloat(benchmark::State& state, int size, int all) {
   const Size s = kSizes[size];
-  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w,
+                                                          edgegrasp::int8::kernels::best_isa());
   cv::setNumThreads(all ? static_cast<int>(all_threads()) : 1);
   cv::dnn::Net net = build_float_net(*g_model);
   const edgegrasp::int8::model::TensorShape in = plan->tensor_shape(0);
@@ -329,7 +333,8 @@ double best_of(int n, const std::function<void()>& f) {
 // Per layer at 320×240, one thread: each op alone, best of 15 runs.
 void per_layer_table() {
   const Size s = kSizes[0];
-  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa());
+  auto plan = edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w,
+                                                          edgegrasp::int8::kernels::best_isa());
   XnnpackEncoder x(*g_model, *plan, nullptr);
   x.run();
   std::printf("\nper layer at %dx%d, 1 thread (best of 15), ours (%s) vs XNNPACK QC8/QS8:\n", s.w,
@@ -364,19 +369,24 @@ void per_layer_table() {
       edgegrasp::int8::kernels::conv2d_pack(p, c->views(), isa, packed);
       std::vector<std::int8_t> input(edgegrasp::int8::kernels::conv2d_in_elements(p), 3),
           out(edgegrasp::int8::kernels::conv2d_out_elements(p));
-      ours = best_of(15, [&] { edgegrasp::int8::kernels::conv2d(p, isa, packed, input, out, scratch); });
+      ours = best_of(
+          15, [&] { edgegrasp::int8::kernels::conv2d(p, isa, packed, input, out, scratch); });
       // The conv with the next op's ADD fused (as the runner runs a conv that only it reads).
-      const auto* next =
-          i + 1 < g_model->ops.size() ? std::get_if<edgegrasp::int8::model::AddOp>(&g_model->ops[i + 1]) : nullptr;
+      const auto* next = i + 1 < g_model->ops.size()
+                             ? std::get_if<edgegrasp::int8::model::AddOp>(&g_model->ops[i + 1])
+                             : nullptr;
       if (next != nullptr &&
           (next->in1_tensor == c->out_tensor) != (next->in2_tensor == c->out_tensor)) {
-        const edgegrasp::int8::kernels::FusedAdd fa{next->params, next->in1_tensor == c->out_tensor};
+        const edgegrasp::int8::kernels::FusedAdd fa{next->params,
+                                                    next->in1_tensor == c->out_tensor};
         const std::vector<std::int8_t> other(out.size(), 2);
-        const double fused = best_of(
-            15, [&] { edgegrasp::int8::kernels::conv2d_add(p, isa, packed, input, fa, other, out, scratch); });
+        const double fused = best_of(15, [&] {
+          edgegrasp::int8::kernels::conv2d_add(p, isa, packed, input, fa, other, out, scratch);
+        });
         fused_rows.push_back({i, ours, fused});
       }
-      macs = static_cast<double>(edgegrasp::int8::kernels::conv2d_out_elements(p)) * p.k_h * p.k_w * p.in_ch;
+      macs = static_cast<double>(edgegrasp::int8::kernels::conv2d_out_elements(p)) * p.k_h * p.k_w *
+             p.in_ch;
       std::snprintf(desc, sizeof desc, "conv %dx%d/%d %d->%d @%dx%d", p.k_h, p.k_w, p.stride_h,
                     p.in_ch, p.out_ch, in.w, in.h);
     } else {
@@ -441,9 +451,9 @@ void scaling_table(int rounds) {
     const auto rgb = test_image(s);
     std::vector<edgegrasp::int8::model::GraphRunner> runners;
     for (const Runner& r : kRunners) {
-      auto enc =
-          edgegrasp::int8::model::GraphRunner::create(*g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa(),
-                                     {.threads = r.threads, .measured_fallback = r.fallback});
+      auto enc = edgegrasp::int8::model::GraphRunner::create(
+          *g_model, s.h, s.w, edgegrasp::int8::kernels::best_isa(),
+          {.threads = r.threads, .measured_fallback = r.fallback});
       if (!enc) {
         std::printf("  %s refused: %s\n", r.name, enc.error().describe().c_str());
         return;
@@ -501,7 +511,8 @@ int main(int argc, char** argv) {
     if (a.rfind("--model=", 0) == 0) g_model_path = a.substr(8);
     if (a.rfind("--scaling_rounds=", 0) == 0) scaling_rounds = std::stoi(a.substr(17));
   }
-  edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r = edgegrasp::int8::model::load_model_file(g_model_path);
+  edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r =
+      edgegrasp::int8::model::load_model_file(g_model_path);
   if (!r) {
     std::fprintf(stderr, "model %s refused: %s\n", g_model_path.c_str(),
                  r.error().describe().c_str());

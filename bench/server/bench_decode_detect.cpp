@@ -58,7 +58,8 @@ ep::Frame sample_scene_frame() {
   if (bgr.rows != kH || bgr.cols != kW) throw std::runtime_error("sample scene is not 320x240");
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  auto enc = edgegrasp::int8::model::Encoder::create(*loaded, kH, kW, edgegrasp::int8::kernels::best_isa());
+  auto enc = edgegrasp::int8::model::Encoder::create(*loaded, kH, kW,
+                                                     edgegrasp::int8::kernels::best_isa());
   if (!enc) throw std::runtime_error("encoder: " + enc.error().describe());
   const auto latent = enc->run({rgb.data, static_cast<std::size_t>(kH * kW * 3)});
   if (!latent) throw std::runtime_error("encoder: " + latent.error().describe());

@@ -9,15 +9,20 @@ void announce_latent(const int8::model::ModelFile& m, protocol::Hello& hello) no
   hello.downsample = m.downsample;
 }
 
+void announce_latent(const int8::codec::CodecBundle& bundle, protocol::Hello& hello) noexcept {
+  announce_latent(bundle.encoder, hello);
+  hello.model_id = wire_model_id(bundle);
+}
+
 std::uint64_t wire_model_id(const int8::model::ModelFile& m) noexcept {
   std::uint64_t id = 0;
   for (std::size_t i = 0; i < m.model_id.size(); ++i) id |= std::uint64_t{m.model_id[i]} << (8 * i);
   return id;
 }
 
-protocol::FrameView latent_frame_view(const int8::model::ModelFile& m, int8::model::TensorShape latent,
-                                      std::int32_t image_h, std::int32_t image_w,
-                                      std::span<const std::uint8_t> bitstream,
+protocol::FrameView latent_frame_view(const int8::model::ModelFile& m,
+                                      int8::model::TensorShape latent, std::int32_t image_h,
+                                      std::int32_t image_w, std::span<const std::uint8_t> bitstream,
                                       std::uint64_t capture_us) noexcept {
   protocol::FrameView f;
   f.capture_us = capture_us;

@@ -3,3 +3,4 @@
 edgegrasp_add_test(int8_result_test SOURCES result_test.cpp LIBS edgegrasp::int8_result)
 add_subdirectory(kernels)
 add_subdirectory(model)
+add_subdirectory(codec)

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/codec/latent_encoder_v2.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
 #include "edgegrasp/int8/kernels/conv2d.hpp"
 
@@ -31,7 +32,8 @@ void image_frame_fields(protocol::Frame& f, protocol::Scheme scheme, std::int32_
   f.zero_point = 0;
 }
 
-// The refusal int8::model::Encoder::run gives a LATENT frame of the wrong size, for the other schemes.
+// The refusal int8::model::Encoder::run gives a LATENT frame of the wrong size, for the other
+// schemes.
 Result<void> check_size(std::span<const std::uint8_t> rgb, std::int32_t h, std::int32_t w) {
   if (rgb.size() == rgb_bytes(h, w)) return {};
   return Error{ErrorCode::kInvalidArgument, "input",
@@ -72,6 +74,38 @@ class LatentEncoder final : public FrameEncoder {
   int8::model::Encoder encoder_;
   std::string name_;
   std::vector<std::uint8_t> stream_;
+};
+
+// Codec v2: the same FRAME, its data the v2 stream.
+class LatentV2FrameEncoder final : public FrameEncoder {
+ public:
+  LatentV2FrameEncoder(const int8::codec::CodecBundle& bundle, codec::LatentEncoderV2 encoder,
+                       std::string name)
+      : bundle_(bundle), encoder_(std::move(encoder)), name_(std::move(name)) {}
+
+  protocol::Scheme scheme() const override { return protocol::Scheme::kLatent; }
+  const std::string& name() const override { return name_; }
+
+  Result<void> encode(std::span<const std::uint8_t> rgb, std::uint64_t capture_us,
+                      protocol::Frame& out) override {
+    const auto coded = encoder_.encode(rgb);
+    if (!coded) {
+      if (coded.error().code != ErrorCode::kCodingFailed) return coded.error();
+      return Error{ErrorCode::kCodingFailed, name_, coded.error().message};
+    }
+    auto data = std::move(out.data);  // keep the caller's capacity
+    out = codec::latent_frame(bundle_.encoder, encoder_.latent_shape(),
+                              encoder_.encoder().input_height(), encoder_.encoder().input_width(),
+                              {}, capture_us);
+    data.assign(coded->begin(), coded->end());
+    out.data = std::move(data);
+    return {};
+  }
+
+ private:
+  const int8::codec::CodecBundle& bundle_;
+  codec::LatentEncoderV2 encoder_;
+  std::string name_;
 };
 
 class RawEncoder final : public FrameEncoder {
@@ -140,11 +174,22 @@ Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const int8::model::Mod
                                                           std::string name, std::int32_t height,
                                                           std::int32_t width,
                                                           std::uint32_t threads) {
-  auto encoder =
-      int8::model::Encoder::create(model, height, width, int8::kernels::best_isa(), {.threads = threads});
+  auto encoder = int8::model::Encoder::create(model, height, width, int8::kernels::best_isa(),
+                                              {.threads = threads});
   if (!encoder) return encoder.error();
   return std::unique_ptr<FrameEncoder>(
       std::make_unique<LatentEncoder>(model, std::move(*encoder), std::move(name)));
+}
+
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder_v2(const int8::codec::CodecBundle& bundle,
+                                                             std::string name, std::int32_t height,
+                                                             std::int32_t width,
+                                                             std::uint32_t threads) {
+  auto encoder = codec::LatentEncoderV2::create(bundle, height, width, int8::kernels::best_isa(),
+                                                {.threads = threads});
+  if (!encoder) return encoder.error();
+  return std::unique_ptr<FrameEncoder>(
+      std::make_unique<LatentV2FrameEncoder>(bundle, std::move(*encoder), std::move(name)));
 }
 
 std::unique_ptr<FrameEncoder> make_raw_encoder(std::int32_t height, std::int32_t width) {

@@ -82,11 +82,13 @@ int run_check(const std::string& calib_path, const std::vector<double>& pixel, d
   if (!c) return fail(c.error());
   Calibration calib = *c;
   if (image_size.size() == 2) {
-    edgegrasp::int8::Result<Calibration> scaled = at_resolution(calib, image_size[0], image_size[1]);
+    edgegrasp::int8::Result<Calibration> scaled =
+        at_resolution(calib, image_size[0], image_size[1]);
     if (!scaled) return fail(scaled.error());
     calib = *scaled;
   }
-  edgegrasp::int8::Result<Eigen::Vector3d> p = pixel_to_table(calib, Eigen::Vector2d(pixel[0], pixel[1]), height_mm);
+  edgegrasp::int8::Result<Eigen::Vector3d> p =
+      pixel_to_table(calib, Eigen::Vector2d(pixel[0], pixel[1]), height_mm);
   if (!p) return fail(p.error());
   std::printf("pixel (%.3f, %.3f) at %dx%d -> base (%.4f, %.4f, %.4f) mm\n", pixel[0], pixel[1],
               calib.intrinsics.image_width, calib.intrinsics.image_height, p->x(), p->y(), p->z());

@@ -61,9 +61,9 @@ struct EdgeClient::Impl {
   link::LinkOptions link_options;
   app::SelectorLimits limits;
   calib::GraspOptions grasp;
-  std::optional<int8::model::ModelFile> model;  // LATENT only; the encoder refers to it
-  std::optional<calib::Calibration> calibration;   // as loaded
-  std::optional<calib::Calibration> at_size;       // scaled to the encoders' image size
+  std::optional<int8::model::ModelFile> model;    // LATENT only; the encoder refers to it
+  std::optional<calib::Calibration> calibration;  // as loaded
+  std::optional<calib::Calibration> at_size;      // scaled to the encoders' image size
   std::unique_ptr<app::FrameEncoder> encoder;
   std::string name;           // the scheme's name before the first image plans an encoder
   int width = 0, height = 0;  // what `encoder` and `at_size` are planned for

@@ -37,7 +37,8 @@ TEST(LocalOption, Support_SaysWhyWhenTheBuildHasNoLocal) {
 }
 
 TEST(LocalOption, Unavailable_IsLoggedOnceWithTheReasonAndReturned) {
-  int8::Result<std::unique_ptr<LocalDetector>> offered = int8::Error{int8::ErrorCode::kInvalidArgument, "", "unset"};
+  int8::Result<std::unique_ptr<LocalDetector>> offered =
+      int8::Error{int8::ErrorCode::kInvalidArgument, "", "unset"};
   const std::string log = logged([&](std::FILE* f) {
     offered = local_option_for_auto("/nonexistent/edgegrasp-detector", 240, 320, 1, f);
   });

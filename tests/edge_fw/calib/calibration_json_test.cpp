@@ -91,7 +91,8 @@ TEST(CalibrationJson, LoadErrors_NameTheField) {
        "intrinsics.fx"},
       {edited([](json& j) { j["intrinsics"]["fx"] = -277; }), int8::ErrorCode::kBadField,
        "intrinsics.fx"},
-      {edited([](json& j) { j["intrinsics"]["fy"] = 0; }), int8::ErrorCode::kBadField, "intrinsics.fy"},
+      {edited([](json& j) { j["intrinsics"]["fy"] = 0; }), int8::ErrorCode::kBadField,
+       "intrinsics.fy"},
       {edited([](json& j) { j["intrinsics"]["fx"] = "277"; }), int8::ErrorCode::kBadField,
        "intrinsics.fx"},
       {edited([](json& j) { j["intrinsics"]["cx"] = 400.0; }), int8::ErrorCode::kBadField,
@@ -100,19 +101,20 @@ TEST(CalibrationJson, LoadErrors_NameTheField) {
        "intrinsics.image_width"},
       {edited([](json& j) { j["intrinsics"]["image_height"] = 0; }), int8::ErrorCode::kBadField,
        "intrinsics.image_height"},
-      {edited([](json& j) { j["intrinsics"]["pixel_origin"] = "middle"; }), int8::ErrorCode::kBadField,
-       "intrinsics.pixel_origin"},
-      {edited([](json& j) { j["intrinsics"]["distortion"]["k4"] = 0.1; }), int8::ErrorCode::kBadField,
-       "intrinsics.distortion.k4"},
-      {edited([](json& j) { j["intrinsics"]["distortion"]["k2"] = nullptr; }), int8::ErrorCode::kBadField,
-       "intrinsics.distortion.k2"},
-      {edited([](json& j) { j.erase("intrinsics"); }), int8::ErrorCode::kMissingField, "intrinsics"},
+      {edited([](json& j) { j["intrinsics"]["pixel_origin"] = "middle"; }),
+       int8::ErrorCode::kBadField, "intrinsics.pixel_origin"},
+      {edited([](json& j) { j["intrinsics"]["distortion"]["k4"] = 0.1; }),
+       int8::ErrorCode::kBadField, "intrinsics.distortion.k4"},
+      {edited([](json& j) { j["intrinsics"]["distortion"]["k2"] = nullptr; }),
+       int8::ErrorCode::kBadField, "intrinsics.distortion.k2"},
+      {edited([](json& j) { j.erase("intrinsics"); }), int8::ErrorCode::kMissingField,
+       "intrinsics"},
       {edited([](json& j) { j.erase("T_base_camera"); }), int8::ErrorCode::kMissingField,
        "T_base_camera"},
-      {edited([](json& j) { j["T_base_camera"]["rotation"][1][0] = -0.9; }), int8::ErrorCode::kBadField,
-       "T_base_camera.rotation"},
-      {edited([](json& j) { j["T_base_camera"]["rotation"][0][1] = 1.0; }), int8::ErrorCode::kBadField,
-       "T_base_camera.rotation"},  // det -1: a reflection
+      {edited([](json& j) { j["T_base_camera"]["rotation"][1][0] = -0.9; }),
+       int8::ErrorCode::kBadField, "T_base_camera.rotation"},
+      {edited([](json& j) { j["T_base_camera"]["rotation"][0][1] = 1.0; }),
+       int8::ErrorCode::kBadField, "T_base_camera.rotation"},  // det -1: a reflection
       {edited([](json& j) {
          j["T_base_camera"]["rotation"][2] = {0, 0};
        }),
@@ -196,7 +198,8 @@ TEST(CalibrationJson, IntrinsicsFile_NeedsOnlyVersionAndIntrinsics) {
   ASSERT_TRUE(k) << k.error().describe();
   EXPECT_DOUBLE_EQ(k->fx, 277.0);
   EXPECT_TRUE(load_intrinsics(kData + "sim_topdown.json"));
-  const int8::Result<Intrinsics> bad = parse_intrinsics(R"({"version": 1, "intrinsics": {"fx": 1}})");
+  const int8::Result<Intrinsics> bad =
+      parse_intrinsics(R"({"version": 1, "intrinsics": {"fx": 1}})");
   ASSERT_FALSE(bad);
   EXPECT_EQ(bad.error().where, "intrinsics.image_width");
 }

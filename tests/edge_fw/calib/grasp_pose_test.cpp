@@ -72,7 +72,8 @@ TEST(GraspPose, TopDownYaw_FollowsTheCameraMounting) {
 TEST(GraspPose, GraspHeight_LiftsThePlaneOfTheJaws) {
   GraspOptions options;
   options.grasp_height_mm = 90.0;
-  const int8::Result<GraspPose> pose = to_grasp_pose({200, 100, 46.2, 12, 0.3}, sim_topdown(), options);
+  const int8::Result<GraspPose> pose =
+      to_grasp_pose({200, 100, 46.2, 12, 0.3}, sim_topdown(), options);
   ASSERT_TRUE(pose) << pose.error().describe();
   EXPECT_NEAR(pose->opening_mm, 46.2 * (600.0 - 90.0) / 277.0, 1e-9);
   EXPECT_NEAR(pose->position_mm.z(), 90.0, 1e-9);
@@ -85,7 +86,8 @@ TEST(GraspPose, DepthOption_PlacesTheJawsAtThatDepth) {
   GraspOptions options;
   options.depth_mm = 450.0;
   options.grasp_height_mm = 10.0;  // ignored
-  const int8::Result<GraspPose> pose = to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown(), options);
+  const int8::Result<GraspPose> pose =
+      to_grasp_pose({160, 120, 46.2, 12, 0}, sim_topdown(), options);
   ASSERT_TRUE(pose) << pose.error().describe();
   EXPECT_NEAR(pose->height_above_table_mm, 150.0, 1e-9);
   EXPECT_NEAR(pose->opening_mm, 46.2 * 450.0 / 277.0, 1e-9);
@@ -244,7 +246,8 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
   EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().where, "options.depth_mm");
   o = {};
   o.image_width = 320;  // height left 0
-  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().code, int8::ErrorCode::kInvalidArgument);
+  EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, c, o).error().code,
+            int8::ErrorCode::kInvalidArgument);
   Calibration bad = c;
   bad.intrinsics.fx = kNan;
   EXPECT_EQ(to_grasp_pose({160, 120, 20, 10, 0}, bad).error().where, "intrinsics.fx");
@@ -252,7 +255,8 @@ TEST(GraspPose, Refuses_NonFiniteAndNegativeInputs) {
 
 // A zero-width grasp is still a grasp: opening 0, the yaw from the angle.
 TEST(GraspPose, ZeroWidth_GivesZeroOpeningAndTheYawOfTheAngle) {
-  const int8::Result<GraspPose> p = to_grasp_pose({160, 120, 0.0, 0.0, kPi / 2 - 1e-9}, sim_topdown());
+  const int8::Result<GraspPose> p =
+      to_grasp_pose({160, 120, 0.0, 0.0, kPi / 2 - 1e-9}, sim_topdown());
   ASSERT_TRUE(p);
   EXPECT_DOUBLE_EQ(p->opening_mm, 0.0);
   EXPECT_DOUBLE_EQ(p->plate_mm, 0.0);

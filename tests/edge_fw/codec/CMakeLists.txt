@@ -8,3 +8,6 @@ edgegrasp_add_test(edge_fw_codec_v2_golden_test SOURCES codec_v2_golden_test.cpp
 edgegrasp_add_test(edge_fw_golden_test SOURCES golden_test.cpp LIBS edgegrasp::edge_fw edgegrasp::test_support)
 # Its own executable: it replaces the global operator new (encode + the send path, no allocation).
 edgegrasp_add_test(edge_fw_encoder_alloc_test SOURCES encoder_alloc_test.cpp LIBS edgegrasp::edge_fw edgegrasp::test_support)
+# Codec v2 on the edge: image → the whole v2 FRAME data, bit for bit; a photo round-trips.
+edgegrasp_add_test(edge_fw_latent_encoder_v2_test SOURCES latent_encoder_v2_test.cpp
+                   LIBS edgegrasp::edge_fw edgegrasp::test_support)

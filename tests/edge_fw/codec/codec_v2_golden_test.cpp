@@ -10,13 +10,15 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/test_support/golden_files.hpp"
-#include "edgegrasp/int8/codec/hyperprior.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
-#include "edgegrasp/int8/model/graph_runner.hpp"
-#include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/entropy/rans_decoder.hpp"
 #include "edgegrasp/entropy/rans_indexed.hpp"
+#include "edgegrasp/int8/codec/hyperprior.hpp"
+#include "edgegrasp/int8/model/graph_runner.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/test_support/codec_v2_files.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::edge_fw {
 namespace {
@@ -25,7 +27,7 @@ using test_support::read_file;
 using Bytes = std::vector<std::uint8_t>;
 
 std::string data_dir() {
-  return std::string(EDGEGRASP_SOURCE_DIR) + "/tests/data/codec_v2/";
+  return test_support::codec_v2_dir();
 }
 
 int8::model::ModelFile load(const std::string& path) {
@@ -67,32 +69,7 @@ entropy::CodingTables scale_tables() {
   return t;
 }
 
-struct Vector {
-  std::string name;
-  std::int32_t height = 0, width = 0;
-};
-
-// vectors.json as golden_v2.py writes it (json.dumps, indent 1): each vector's "name", "height",
-// "width"; nothing else is needed, the file names follow from the name.
-std::vector<Vector> read_vectors() {
-  const Bytes b = read_file(data_dir() + "vectors.json");
-  const std::string text(b.begin(), b.end());
-  const auto int_after = [&](std::size_t pos, const char* key) {
-    const std::size_t k = text.find(key, pos);
-    return std::stoi(text.substr(text.find(':', k) + 1));
-  };
-  std::vector<Vector> out;
-  for (std::size_t pos = text.find("\"name\""); pos != std::string::npos;
-       pos = text.find("\"name\"", pos + 1)) {
-    const std::size_t a = text.find('"', text.find(':', pos) + 1);
-    Vector v;
-    v.name = text.substr(a + 1, text.find('"', a + 1) - a - 1);
-    v.height = int_after(pos, "\"height\"");
-    v.width = int_after(pos, "\"width\"");
-    out.push_back(v);
-  }
-  return out;
-}
+using Vector = test_support::CodecV2Vector;
 
 class CodecV2Golden : public ::testing::Test {
  protected:
@@ -100,13 +77,15 @@ class CodecV2Golden : public ::testing::Test {
   int8::model::ModelFile h_a = load(data_dir() + "hyper_encoder.egm");
   int8::model::ModelFile h_s = load(data_dir() + "hyper_decoder.egm");
   entropy::CodingTables tables = scale_tables();
-  std::vector<Vector> vectors = read_vectors();
+  std::vector<Vector> vectors = test_support::read_codec_v2_vectors();
 };
 
 // Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
-template <class Net>  // GraphRunner or int8::codec::ScaleIndexer: tensor(t) by the file's tensor ids
-void expect_intermediates(const Net& r, const int8::model::ModelFile& m, const std::string& prefix,
-                          const std::string& what) {
+template <class Net>  // GraphRunner or int8::codec::ScaleIndexer: tensor(t) by the file's tensor
+                      // ids
+                      void expect_intermediates(const Net& r, const int8::model::ModelFile& m,
+                                                const std::string& prefix,
+                                                const std::string& what) {
   for (std::uint32_t t = 1; t + 1 < m.tensors.size(); ++t) {
     const std::string file = prefix + ".t" + std::to_string(t) + ".i8";
     EXPECT_TRUE(same(r.tensor(t), read_file(data_dir() + file))) << what << ": " << file;
@@ -115,7 +94,7 @@ void expect_intermediates(const Net& r, const int8::model::ModelFile& m, const s
 
 TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCount) {
   ASSERT_EQ(vectors.size(), 3u);  // 8×8, 12×16 and 5×7 latents (the last makes h_s crop)
-  ASSERT_EQ(tables.channels(), codec::kScaleLevels);
+  ASSERT_EQ(tables.channels(), int8::codec::kScaleLevels);
   for (const Vector& vec : vectors) {
     const std::string base = data_dir() + vec.name;
     const Bytes rgb = read_file(base + ".rgb");
@@ -125,13 +104,13 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
     const Bytes want_y_stream = read_file(base + ".y.rans");
     for (const int8::kernels::Isa isa : int8::kernels::supported_isas()) {
       for (const std::uint32_t threads : {1u, 2u}) {
-        const std::string what = vec.name + ", " + std::string(int8::kernels::isa_name(isa)) + ", " +
-                                 std::to_string(threads) + " thread(s)";
+        const std::string what = vec.name + ", " + std::string(int8::kernels::isa_name(isa)) +
+                                 ", " + std::to_string(threads) + " thread(s)";
         SCOPED_TRACE(what);
         const int8::model::RunnerOptions opt{.plan = int8::model::ArenaPlan::kKeepAll,
-                                       .threads = threads,
-                                       .min_split_work = 0,
-                                       .measured_fallback = false};
+                                             .threads = threads,
+                                             .min_split_work = 0,
+                                             .measured_fallback = false};
         auto enc = int8::model::GraphRunner::create(encoder, vec.height, vec.width, isa, opt);
         ASSERT_TRUE(enc) << enc.error().describe();
         const auto y = enc->run(rgb);
@@ -139,14 +118,14 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
         ASSERT_TRUE(same(*y, want_y));
         const int8::model::TensorShape ys = enc->latent_shape();
 
-        auto ha = codec::HyperEncoder::create(h_a, ys.h, ys.w, isa, opt);
+        auto ha = int8::codec::HyperEncoder::create(h_a, ys.h, ys.w, isa, opt);
         ASSERT_TRUE(ha) << ha.error().describe();
         const auto z = ha->run(*y);
         ASSERT_TRUE(z) << z.error().describe();
         EXPECT_TRUE(same(*z, want_z));
         expect_intermediates(ha->runner(), h_a, vec.name + ".ha", what);
 
-        auto si = codec::ScaleIndexer::create(h_s, ys.h, ys.w, isa, opt);
+        auto si = int8::codec::ScaleIndexer::create(h_s, ys.h, ys.w, isa, opt);
         ASSERT_TRUE(si) << si.error().describe();
         const auto k = si->run(*z);
         ASSERT_TRUE(k) << k.error().describe();
@@ -186,25 +165,25 @@ TEST_F(CodecV2Golden, EveryTensorAndBothBitstreams_BitExactOnEveryIsaAndThreadCo
 // size), and size ẑ for any latent, 320×240's 30×40 included (ẑ 8×10, h_s's grid 32×40 cropped).
 TEST_F(CodecV2Golden, SizesAndRefusals) {
   const int8::kernels::Isa isa = int8::kernels::best_isa();
-  const auto rgb_model = codec::HyperEncoder::create(encoder, 8, 8, isa);
+  const auto rgb_model = int8::codec::HyperEncoder::create(encoder, 8, 8, isa);
   ASSERT_FALSE(rgb_model);
-  EXPECT_EQ(rgb_model.error().code, int8::ErrorCode::kInvalidArgument);
-  const auto rgb_hs = codec::ScaleIndexer::create(encoder, 8, 8, isa);
+  EXPECT_EQ(rgb_model.error().code, ErrorCode::kInvalidArgument);
+  const auto rgb_hs = int8::codec::ScaleIndexer::create(encoder, 8, 8, isa);
   ASSERT_FALSE(rgb_hs);
   EXPECT_EQ(rgb_hs.error().describe(),
             "scale indexer: the model's input is not an int8 tensor (input_kind 1)");
-  const auto h_a_as_hs = codec::ScaleIndexer::create(h_a, 8, 8, isa);
+  const auto h_a_as_hs = int8::codec::ScaleIndexer::create(h_a, 8, 8, isa);
   ASSERT_FALSE(h_a_as_hs);
   EXPECT_EQ(h_a_as_hs.error().describe(),
             "scale indexer: the model does not upsample both axes by one whole factor");
   int8::model::ModelFile no_d2s_last = h_s;  // without its last conv: ends in CONV → D2S
   no_d2s_last.ops.pop_back();
-  const auto bad_tail = codec::ScaleIndexer::create(no_d2s_last, 8, 8, isa);
+  const auto bad_tail = int8::codec::ScaleIndexer::create(no_d2s_last, 8, 8, isa);
   ASSERT_FALSE(bad_tail);
   EXPECT_EQ(bad_tail.error().describe(),
             "scale indexer: the model's last ops are not CONV -> D2S -> CONV");
 
-  auto qvga = codec::ScaleIndexer::create(h_s, 30, 40, isa);
+  auto qvga = int8::codec::ScaleIndexer::create(h_s, 30, 40, isa);
   ASSERT_TRUE(qvga) << qvga.error().describe();
   EXPECT_EQ(qvga->z_shape().h, 8);
   EXPECT_EQ(qvga->z_shape().w, 10);
@@ -214,19 +193,19 @@ TEST_F(CodecV2Golden, SizesAndRefusals) {
   const auto k = qvga->run(std::vector<std::int8_t>(8 * 10 * 32, 1));
   ASSERT_TRUE(k) << k.error().describe();
   EXPECT_EQ(k->size(), 30u * 40u * 64u);
-  auto ha_qvga = codec::HyperEncoder::create(h_a, 30, 40, isa);
+  auto ha_qvga = int8::codec::HyperEncoder::create(h_a, 30, 40, isa);
   ASSERT_TRUE(ha_qvga) << ha_qvga.error().describe();
   EXPECT_EQ(ha_qvga->z_shape().h, 8);
   EXPECT_EQ(ha_qvga->z_shape().w, 10);
   EXPECT_EQ(ha_qvga->runner().macs(), 56'770'560u);
 
-  auto si = codec::ScaleIndexer::create(h_s, 8, 12, isa);
+  auto si = int8::codec::ScaleIndexer::create(h_s, 8, 12, isa);
   ASSERT_TRUE(si) << si.error().describe();
   const std::vector<std::int8_t> short_z(2 * 3 * 32 - 1);
   const auto refused = si->run(short_z);
   ASSERT_FALSE(refused);
   EXPECT_EQ(refused.error().describe(), "input: tensor of 191 values, expected 2x3x32");
-  auto ha = codec::HyperEncoder::create(h_a, 8, 12, isa);
+  auto ha = int8::codec::HyperEncoder::create(h_a, 8, 12, isa);
   ASSERT_TRUE(ha) << ha.error().describe();
   EXPECT_FALSE(ha->run(std::vector<std::int8_t>(8 * 12 * 64 + 1)));
 }

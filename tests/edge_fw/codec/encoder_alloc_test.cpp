@@ -8,12 +8,13 @@
 #include <memory>
 #include <new>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/protocol/encoder.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
@@ -54,7 +55,7 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
   std::free(p);
 }
 
-namespace edgegrasp::int8 {
+namespace edgegrasp::edge_fw {
 namespace {
 
 // The counter itself: a vector allocation is seen (else a zero below would prove nothing).
@@ -68,10 +69,10 @@ TEST(EncoderAllocations, Counter_SeesAllocations) {
 // and entropy-coded into a caller buffer, then operator new is never called.
 TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
-  Result<model::ModelFile> r = model::load_model(bytes);
+  Result<int8::model::ModelFile> r = int8::model::load_model(bytes);
   ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test_support::read_file(test_support::golden_dir() + "qvga_240x320.rgb");
-  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa());
+  auto enc = int8::model::GraphRunner::create(*r, 240, 320, int8::kernels::best_isa());
   ASSERT_TRUE(enc) << enc.error().describe();
   std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
   ASSERT_EQ(codec::encode_latent(*enc->run(rgb), r->tables, stream).error,
@@ -91,8 +92,8 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
   std::printf(
       "encoder memory at 240x320 (%s): arena %zu B (scratch %zu B), packed weights %zu B, "
       "%.1f MMAC/frame\n",
-      std::string(kernels::isa_name(enc->isa())).c_str(), enc->arena_bytes(), enc->scratch_bytes(),
-      enc->packed_weight_bytes(), static_cast<double>(enc->macs()) / 1e6);
+      std::string(int8::kernels::isa_name(enc->isa())).c_str(), enc->arena_bytes(),
+      enc->scratch_bytes(), enc->packed_weight_bytes(), static_cast<double>(enc->macs()) / 1e6);
   // Sanity of the plan: far below the sum of all tensors (13 tensors, up to 80·60·96 bytes each).
   EXPECT_LT(enc->arena_bytes(), 2u * 1024u * 1024u);
 }
@@ -103,10 +104,10 @@ TEST(EncoderAllocations, FramesAfterWarmUp_AllocateNothing) {
 // the owning encoder gives for the same frame.
 TEST(EncoderAllocations, SendPathAfterWarmUp_AllocatesNothing) {
   const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
-  Result<model::ModelFile> r = model::load_model(bytes);
+  Result<int8::model::ModelFile> r = int8::model::load_model(bytes);
   ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test_support::read_file(test_support::golden_dir() + "qvga_240x320.rgb");
-  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa());
+  auto enc = int8::model::GraphRunner::create(*r, 240, 320, int8::kernels::best_isa());
   ASSERT_TRUE(enc) << enc.error().describe();
   std::vector<std::uint8_t> stream(codec::max_bitstream_bytes(enc->latent_shape().elements()));
   std::vector<std::uint8_t> wire;
@@ -139,11 +140,11 @@ TEST(EncoderAllocations, SendPathAfterWarmUp_AllocatesNothing) {
 // frames alternate the workers and the calling thread.
 TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
   const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
-  Result<model::ModelFile> r = model::load_model(bytes);
+  Result<int8::model::ModelFile> r = int8::model::load_model(bytes);
   ASSERT_TRUE(r) << r.error().describe();
   const auto rgb = test_support::read_file(test_support::golden_dir() + "qvga_240x320.rgb");
-  auto enc = model::GraphRunner::create(*r, 240, 320, kernels::best_isa(),
-                                        {.threads = 3, .min_split_work = 0});
+  auto enc = int8::model::GraphRunner::create(*r, 240, 320, int8::kernels::best_isa(),
+                                              {.threads = 3, .min_split_work = 0});
   ASSERT_TRUE(enc) << enc.error().describe();
   ASSERT_EQ(enc->threads(), 3u);
   ASSERT_EQ(enc->split_ops(), r->ops.size());
@@ -159,4 +160,4 @@ TEST(EncoderAllocations, ThreadedFramesAfterWarmUp_AllocateNothing) {
 }
 
 }  // namespace
-}  // namespace edgegrasp::int8
+}  // namespace edgegrasp::edge_fw

@@ -9,13 +9,14 @@
 #include <sstream>
 #include <string>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
+#include "edgegrasp/edge_fw/result.hpp"
 #include "edgegrasp/int8/kernels/requantize.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
-namespace edgegrasp::int8 {
+namespace edgegrasp::edge_fw {
 namespace {
 
 using test_support::read_file;
@@ -30,9 +31,9 @@ std::string dir_of(const GoldenSet& g) {
   return test_support::golden_dir() + g.subdir;
 }
 
-model::ModelFile load(const GoldenSet& g) {
+int8::model::ModelFile load(const GoldenSet& g) {
   const auto bytes = read_file(dir_of(g) + g.model);
-  Result<model::ModelFile> r = model::load_model(bytes);
+  Result<int8::model::ModelFile> r = int8::model::load_model(bytes);
   if (!r) throw std::runtime_error(std::string(g.model) + " refused: " + r.error().describe());
   return std::move(r).value();
 }
@@ -57,30 +58,31 @@ bool same(std::span<const std::int8_t> got, const std::vector<std::uint8_t>& wan
 class Golden : public ::testing::TestWithParam<GoldenSet> {};
 
 TEST_P(Golden, ModelLoads_WithTheRecordedModelId) {
-  const model::ModelFile m = load(GetParam());
+  const int8::model::ModelFile m = load(GetParam());
   EXPECT_EQ(hex(m.model_id), test_support::read_golden_index(dir_of(GetParam())).model_id);
 }
 
 // Given the tiny image, every intermediate tensor equals the Python reference's: a kernel that
 // disagrees is named by the first tensor that differs.
 TEST_P(Golden, TinyImage_EveryTensorMatches) {
-  const model::ModelFile m = load(GetParam());
+  const int8::model::ModelFile m = load(GetParam());
   const auto rgb = read_file(dir_of(GetParam()) + "tiny_29x37.rgb");
-  for (const kernels::Isa isa : kernels::supported_isas()) {
-    auto enc = model::GraphRunner::create(m, 29, 37, isa, {.plan = model::ArenaPlan::kKeepAll});
+  for (const int8::kernels::Isa isa : int8::kernels::supported_isas()) {
+    auto enc = int8::model::GraphRunner::create(m, 29, 37, isa,
+                                                {.plan = int8::model::ArenaPlan::kKeepAll});
     ASSERT_TRUE(enc) << enc.error().describe();
     ASSERT_TRUE(enc->run(rgb));
     for (std::uint32_t t = 0; t < m.tensors.size(); ++t) {
       const auto want = read_file(dir_of(GetParam()) + "tiny_29x37.t" + std::to_string(t) + ".i8");
       EXPECT_TRUE(same(enc->tensor(t), want))
-          << kernels::isa_name(isa) << ": tensor " << t << " differs";
+          << int8::kernels::isa_name(isa) << ": tensor " << t << " differs";
     }
   }
 }
 
 // Given each golden image, the latent and the bitstream equal the recorded files exactly.
 TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
-  const model::ModelFile m = load(GetParam());
+  const int8::model::ModelFile m = load(GetParam());
   const test_support::GoldenIndex index = test_support::read_golden_index(dir_of(GetParam()));
   ASSERT_GE(index.vectors.size(), 2u);
   for (const auto& v : index.vectors) {
@@ -90,18 +92,18 @@ TEST_P(Golden, EveryImage_LatentAndBitstreamMatch) {
     const auto want_latent = read_file(base + ".latent.i8");
     const auto want_stream = read_file(base + ".rans");
     ASSERT_EQ(rgb.size(), static_cast<std::size_t>(v.height * v.width * 3));
-    for (const kernels::Isa isa : kernels::supported_isas()) {
+    for (const int8::kernels::Isa isa : int8::kernels::supported_isas()) {
       // The default split (large ops shared, small ones on worker 0) and every op split.
-      const model::RunnerOptions variants[] = {
+      const int8::model::RunnerOptions variants[] = {
           {.threads = 1},
           {.threads = 2},
           {.threads = 3},
           {.threads = 3, .min_split_work = 0, .measured_fallback = false}};
-      for (const model::RunnerOptions& options : variants) {
-        const std::string what = std::string(kernels::isa_name(isa)) + ", " +
+      for (const int8::model::RunnerOptions& options : variants) {
+        const std::string what = std::string(int8::kernels::isa_name(isa)) + ", " +
                                  std::to_string(options.threads) + " threads, split " +
                                  std::to_string(options.min_split_work);
-        auto enc = model::GraphRunner::create(m, v.height, v.width, isa, options);
+        auto enc = int8::model::GraphRunner::create(m, v.height, v.width, isa, options);
         ASSERT_TRUE(enc) << enc.error().describe();
         EXPECT_EQ(enc->latent_shape().h, v.latent_h);
         EXPECT_EQ(enc->latent_shape().w, v.latent_w);
@@ -133,11 +135,11 @@ TEST_P(Golden, FixedPointEdgeCases_MatchTheReference) {
     const auto i32 = [](std::int64_t v) { return static_cast<std::int32_t>(v); };
     if (op == "requantize") {
       in >> c >> want;
-      EXPECT_EQ(kernels::requantize(i32(a), i32(b), i32(c)), want) << line;
+      EXPECT_EQ(int8::kernels::requantize(i32(a), i32(b), i32(c)), want) << line;
     } else {
       in >> want;
-      const std::int64_t got =
-          op == "srdhm" ? kernels::srdhm(i32(a), i32(b)) : kernels::rdbpot(i32(a), i32(b));
+      const std::int64_t got = op == "srdhm" ? int8::kernels::srdhm(i32(a), i32(b))
+                                             : int8::kernels::rdbpot(i32(a), i32(b));
       EXPECT_EQ(got, want) << line;
     }
     ++lines;
@@ -153,4 +155,4 @@ INSTANTIATE_TEST_SUITE_P(Sets, Golden, ::testing::ValuesIn(kSets),
                          });
 
 }  // namespace
-}  // namespace edgegrasp::int8
+}  // namespace edgegrasp::edge_fw

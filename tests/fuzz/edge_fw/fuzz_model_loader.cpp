@@ -27,14 +27,16 @@ namespace {
 using namespace edgegrasp::edge_fw;
 
 void check_and_run(const std::vector<std::uint8_t>& bytes) {
-  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r = edgegrasp::int8::model::load_model(bytes);
+  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r =
+      edgegrasp::int8::model::load_model(bytes);
   if (r.ok() != (r.error().code == edgegrasp::int8::ErrorCode::kOk)) std::abort();
   if (!r) {
     // every refusal names its field
     if (r.error().where.empty() || r.error().message.empty()) std::abort();
     return;
   }
-  auto enc = edgegrasp::int8::model::GraphRunner::create(*r, 17, 23, edgegrasp::int8::kernels::best_isa());
+  auto enc =
+      edgegrasp::int8::model::GraphRunner::create(*r, 17, 23, edgegrasp::int8::kernels::best_isa());
   if (!enc) return;
   std::vector<std::uint8_t> rgb(17 * 23 * 3, 77);
   const auto latent = enc->run(rgb);
@@ -64,7 +66,8 @@ extern "C" int LLVMFuzzerInitialize(int* argc, char*** argv) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> bytes(data, data + size);
-  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> first = edgegrasp::int8::model::load_model(bytes);
+  const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> first =
+      edgegrasp::int8::model::load_model(bytes);
   if (first.error().code != edgegrasp::int8::ErrorCode::kCrcMismatch &&
       first.error().code != edgegrasp::int8::ErrorCode::kModelIdMismatch) {
     check_and_run(bytes);

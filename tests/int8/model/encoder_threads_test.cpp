@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/int8/model/worker_pool.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::int8 {
 namespace {

@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "../kernels/random_conv.hpp"
 #include "edgegrasp/int8/kernels/add.hpp"
 #include "edgegrasp/int8/kernels/conv2d.hpp"
@@ -16,6 +15,7 @@
 #include "edgegrasp/int8/kernels/reference/conv2d.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::int8::kernels {
 namespace {

@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::int8 {
 namespace {
@@ -42,9 +42,11 @@ TEST(GraphRunner, WrongFrameSize_IsRefusedWithoutTouchingTheArena) {
 // Given the golden sets' vectors, the latent shape planned without a runner is the one the
 // golden writer recorded (vectors.json), for the random model and the shipped point 0.
 TEST(PlanLatentShape, GoldenVectors_GetTheRecordedLatentShape) {
-  for (const std::string& dir : {test_support::golden_dir(), test_support::golden_dir() + "trained/"}) {
+  for (const std::string& dir :
+       {test_support::golden_dir(), test_support::golden_dir() + "trained/"}) {
     const auto index = test_support::read_golden_index(dir);
-    const std::string egm = dir == test_support::golden_dir() ? "random_model.egm" : "encoder_0.egm";
+    const std::string egm =
+        dir == test_support::golden_dir() ? "random_model.egm" : "encoder_0.egm";
     const auto m = model::load_model_file(dir + egm);
     ASSERT_TRUE(m) << m.error().describe();
     for (const auto& v : index.vectors) {

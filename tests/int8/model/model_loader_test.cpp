@@ -7,8 +7,8 @@
 
 #include <cstring>
 
-#include "edgegrasp/test_support/golden_files.hpp"
 #include "edgegrasp/protocol/crc32c.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 #if EDGEGRASP_TEST_HAVE_OPENSSL
 #include <openssl/sha.h>

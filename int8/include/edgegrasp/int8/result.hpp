@@ -1,5 +1,5 @@
 #pragma once
-// The int8 runtime's error convention, also the edge firmware's (edgegrasp/edge_fw/result.hpp):
+// The int8 runtime's error convention, also the edge firmware's (edgegrasp/int8/result.hpp):
 // a call that can refuse returns Result<T>, a value or an Error (a code, where it happened and a
 // message with the offending value). Nothing crosses an API as an exception, an out-parameter or
 // an empty value. The runtime (model files, graph runner, codec v2's hyper path), and on the edge

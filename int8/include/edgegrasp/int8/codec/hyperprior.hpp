@@ -12,10 +12,10 @@
 #include <span>
 #include <vector>
 
+#include "edgegrasp/entropy/coding_tables.hpp"
 #include "edgegrasp/int8/model/graph_runner.hpp"
 #include "edgegrasp/int8/model/model_file.hpp"
 #include "edgegrasp/int8/result.hpp"
-#include "edgegrasp/entropy/coding_tables.hpp"
 
 namespace edgegrasp::int8::codec {
 

@@ -7,10 +7,10 @@
 #include <variant>
 #include <vector>
 
+#include "edgegrasp/entropy/coding_tables.hpp"
 #include "edgegrasp/int8/kernels/add_params.hpp"
 #include "edgegrasp/int8/kernels/conv2d_params.hpp"
 #include "edgegrasp/int8/kernels/depth_to_space_params.hpp"
-#include "edgegrasp/entropy/coding_tables.hpp"
 
 namespace edgegrasp::int8::model {
 
