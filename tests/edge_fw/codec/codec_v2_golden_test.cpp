@@ -81,11 +81,10 @@ class CodecV2Golden : public ::testing::Test {
 };
 
 // Every tensor 1 … n − 2 of a hyper network (0 is its input, n − 1 its output) equals its file.
-template <class Net>  // GraphRunner or int8::codec::ScaleIndexer: tensor(t) by the file's tensor
-                      // ids
-                      void expect_intermediates(const Net& r, const int8::model::ModelFile& m,
-                                                const std::string& prefix,
-                                                const std::string& what) {
+// Net: GraphRunner or int8::codec::ScaleIndexer (tensor(t) by the file's tensor ids).
+template <class Net>
+void expect_intermediates(const Net& r, const int8::model::ModelFile& m, const std::string& prefix,
+                          const std::string& what) {
   for (std::uint32_t t = 1; t + 1 < m.tensors.size(); ++t) {
     const std::string file = prefix + ".t" + std::to_string(t) + ".i8";
     EXPECT_TRUE(same(r.tensor(t), read_file(data_dir() + file))) << what << ": " << file;
