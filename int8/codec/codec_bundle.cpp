@@ -10,7 +10,7 @@
 #include "edgegrasp/int8/model/model_loader.hpp"
 #include "edgegrasp/protocol/crc32c.hpp"
 
-#if EDGEGRASP_EDGE_FW_HAVE_OPENSSL
+#if EDGEGRASP_INT8_HAVE_OPENSSL
 #include <openssl/sha.h>
 #endif
 
@@ -164,7 +164,7 @@ Result<CodecBundle> parse_codec_bundle(std::span<const std::uint8_t> file) {
   }
   CodecBundle b;
   std::memcpy(b.model_id.data(), file.data() + 24, 8);
-#if EDGEGRASP_EDGE_FW_HAVE_OPENSSL
+#if EDGEGRASP_INT8_HAVE_OPENSSL
   std::uint8_t digest[SHA256_DIGEST_LENGTH];
   SHA256(file.data() + 32, file.size() - 32, digest);
   if (std::memcmp(digest, b.model_id.data(), 8) != 0) {
