@@ -16,12 +16,12 @@
 #include <string>
 #include <vector>
 
-#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
 #include "edgegrasp/edge_fw/codec/latent_coder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_encoder_v2.hpp"
 #include "edgegrasp/edge_fw/io/ppm_file.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/codec/codec_bundle.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 
 namespace {
 
@@ -76,9 +76,9 @@ bool parse_options(int argc, char** argv, Options& o) {
       o.raw_h = argv[++i];
       o.raw_w = argv[++i];
     } else if (a == "--threads" && i + 1 < argc) {
-      if (!parse_int(argv[++i], 1, edgegrasp::edge_fw::model::Encoder::kMaxThreads, o.threads)) {
+      if (!parse_int(argv[++i], 1, edgegrasp::int8::model::Encoder::kMaxThreads, o.threads)) {
         std::fprintf(stderr, "--threads %s: not an integer in 1..%u\n", argv[i],
-                     edgegrasp::edge_fw::model::Encoder::kMaxThreads);
+                     edgegrasp::int8::model::Encoder::kMaxThreads);
         return false;
       }
     } else {
@@ -118,10 +118,11 @@ bool read_image(const char* path, const Options& opt, edgegrasp::edge_fw::io::Rg
 }
 
 // Codec v2: the whole v2 FRAME data of `img` with `bundle`.
-int encode_v2(const edgegrasp::edge_fw::codec::CodecBundle& bundle,
+int encode_v2(const edgegrasp::int8::codec::CodecBundle& bundle,
               const edgegrasp::edge_fw::io::RgbImage& img, long threads, const char* out_path) {
   using namespace edgegrasp::edge_fw;
-  auto enc = codec::LatentEncoderV2::create(bundle, img.height, img.width, kernels::best_isa(),
+  auto enc = codec::LatentEncoderV2::create(bundle, img.height, img.width,
+                                            edgegrasp::int8::kernels::best_isa(),
                                             {.threads = static_cast<std::uint32_t>(threads)});
   if (!enc) {
     std::fprintf(stderr, "cannot plan the v2 encoder: %s\n", enc.error().describe().c_str());
@@ -139,7 +140,7 @@ int encode_v2(const edgegrasp::edge_fw::codec::CodecBundle& bundle,
                "%dx%d -> latent %dx%dx%d, z %dx%dx%d -> %zu bytes (v2: z stream %zu B; %s, %u "
                "threads, %.1f MMAC)\n",
                img.height, img.width, s.h, s.w, s.c, z.h, z.w, z.c, data->size(), enc->z_bytes(),
-               std::string(kernels::isa_name(enc->encoder().isa())).c_str(),
+               std::string(edgegrasp::int8::kernels::isa_name(enc->encoder().isa())).c_str(),
                enc->encoder().threads(), static_cast<double>(enc->macs()) / 1e6);
   return 0;
 }
@@ -156,8 +157,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   io::RgbImage img;
-  if (codec::selects_codec_bundle(argv[1], model_bytes)) {
-    const Result<codec::CodecBundle> bundle = codec::parse_codec_bundle(model_bytes);
+  if (edgegrasp::int8::codec::selects_codec_bundle(argv[1], model_bytes)) {
+    const Result<edgegrasp::int8::codec::CodecBundle> bundle =
+        edgegrasp::int8::codec::parse_codec_bundle(model_bytes);
     if (!bundle) {
       std::fprintf(stderr, "model %s refused: %s\n", argv[1], bundle.error().describe().c_str());
       return 2;
@@ -165,14 +167,16 @@ int main(int argc, char** argv) {
     if (!read_image(argv[2], opt, img)) return 2;
     return encode_v2(*bundle, img, opt.threads, argv[3]);
   }
-  const Result<model::ModelFile> loaded = model::load_model(model_bytes);
+  const Result<edgegrasp::int8::model::ModelFile> loaded =
+      edgegrasp::int8::model::load_model(model_bytes);
   if (!loaded) {
     std::fprintf(stderr, "model %s refused: %s\n", argv[1], loaded.error().describe().c_str());
     return 2;
   }
   if (!read_image(argv[2], opt, img)) return 2;
-  auto enc = model::Encoder::create(*loaded, img.height, img.width, kernels::best_isa(),
-                                    {.threads = static_cast<std::uint32_t>(opt.threads)});
+  auto enc = edgegrasp::int8::model::Encoder::create(
+      *loaded, img.height, img.width, edgegrasp::int8::kernels::best_isa(),
+      {.threads = static_cast<std::uint32_t>(opt.threads)});
   if (!enc) {
     std::fprintf(stderr, "cannot plan the encoder: %s\n", enc.error().describe().c_str());
     return 2;
@@ -195,7 +199,7 @@ int main(int argc, char** argv) {
                "%dx%d -> latent %dx%dx%d -> %zu bytes (%s, %u threads, arena %zu B, weights %zu "
                "B)\n",
                img.height, img.width, s.h, s.w, s.c, r.bytes,
-               std::string(kernels::isa_name(enc->isa())).c_str(), enc->threads(),
+               std::string(edgegrasp::int8::kernels::isa_name(enc->isa())).c_str(), enc->threads(),
                enc->arena_bytes(), enc->packed_weight_bytes());
   return 0;
 }

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
 
 namespace edgegrasp::edge_fw::app {
 
@@ -20,12 +20,12 @@ std::string latent_model_path(const std::string& models, int point) {
 
 Result<LatentModel> LatentModel::parse(const std::string& path,
                                        std::span<const std::uint8_t> bytes) {
-  if (codec::selects_codec_bundle(path, bytes)) {
-    auto b = codec::parse_codec_bundle(bytes);
+  if (int8::codec::selects_codec_bundle(path, bytes)) {
+    auto b = int8::codec::parse_codec_bundle(bytes);
     if (!b) return b.error();
     return LatentModel(std::move(b).value());
   }
-  auto m = model::load_model(bytes);
+  auto m = int8::model::load_model(bytes);
   if (!m) return m.error();
   return LatentModel(std::move(m).value());
 }
@@ -39,21 +39,21 @@ Result<LatentModel> LatentModel::load(const std::string& path) {
   return parse(path, bytes);
 }
 
-const model::ModelFile& LatentModel::encoder() const noexcept {
+const int8::model::ModelFile& LatentModel::encoder() const noexcept {
   if (const auto* b = bundle()) return b->encoder;
-  return std::get<model::ModelFile>(file_);
+  return std::get<int8::model::ModelFile>(file_);
 }
 
 std::uint64_t LatentModel::wire_model_id() const noexcept {
   if (const auto* b = bundle()) return codec::wire_model_id(*b);
-  return codec::wire_model_id(std::get<model::ModelFile>(file_));
+  return codec::wire_model_id(std::get<int8::model::ModelFile>(file_));
 }
 
 void LatentModel::announce(protocol::Hello& hello) const noexcept {
   if (const auto* b = bundle()) {
     codec::announce_latent(*b, hello);
   } else {
-    codec::announce_latent(std::get<model::ModelFile>(file_), hello);
+    codec::announce_latent(std::get<int8::model::ModelFile>(file_), hello);
   }
 }
 
@@ -64,8 +64,8 @@ Result<std::unique_ptr<FrameEncoder>> LatentModel::make_encoder(std::string name
   if (const auto* b = bundle()) {
     return make_latent_encoder_v2(*b, std::move(name), height, width, threads);
   }
-  return make_latent_encoder(std::get<model::ModelFile>(file_), std::move(name), height, width,
-                             threads);
+  return make_latent_encoder(std::get<int8::model::ModelFile>(file_), std::move(name), height,
+                             width, threads);
 }
 
 }  // namespace edgegrasp::edge_fw::app

@@ -1,6 +1,5 @@
-// The one server file that uses the integer runtime (edge_fw's kernels, model loader, graph
-// runner, codec bundle and v2 stream decoder): when that runtime moves into a library both halves
-// link, only this file's includes change.
+// The one server file that uses the integer runtime (int8/: the codec bundle, the v2 stream
+// decoder on the kernels and graph runner), the library the edge encodes with.
 #include "edgegrasp/server/infer/latent_decoder_v2.hpp"
 
 #include <algorithm>
@@ -11,18 +10,18 @@
 #include <string>
 #include <utility>
 
-#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
-#include "edgegrasp/edge_fw/codec/latent_stream_v2.hpp"
-#include "edgegrasp/edge_fw/kernels/conv2d.hpp"
+#include "edgegrasp/int8/codec/codec_bundle.hpp"
+#include "edgegrasp/int8/codec/latent_stream_v2.hpp"
+#include "edgegrasp/int8/kernels/conv2d.hpp"
 #include "edgegrasp/server/infer/frame_input.hpp"
 #include "edgegrasp/server/infer/latent_decoder.hpp"
 
 namespace edgegrasp::server::infer {
 
-namespace ec = edge_fw::codec;
+namespace ec = int8::codec;
 using protocol::ErrorCode;
 
-// The bundle as the edge's parser returns it. The encoder's weights are not used here, but the
+// The bundle as the runtime's parser returns it. The encoder's weights are not used here, but the
 // runtime's decoder takes the whole bundle (and its latent C and Δ come from the encoder).
 struct HyperModel {
   ec::CodecBundle bundle;
@@ -31,7 +30,7 @@ struct HyperModel {
 namespace {
 
 // "where: what" in the runtime's own words (its messages name the field and the value).
-std::string describe(const edge_fw::Error& e) {
+std::string describe(const int8::Error& e) {
   return e.describe();
 }
 
@@ -64,7 +63,7 @@ struct LatentDecoderV2Pool::State {
   };
 
   std::shared_ptr<const HyperModel> model;
-  edge_fw::kernels::Isa isa = edge_fw::kernels::best_isa();
+  int8::kernels::Isa isa = int8::kernels::best_isa();
   mutable std::mutex mutex;
   std::list<Idle> idle;  // most recently used first, at most kMaxIdle
 

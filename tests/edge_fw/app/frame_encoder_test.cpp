@@ -7,10 +7,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "../codec/codec_v2_files.hpp"
-#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
-#include "edgegrasp/edge_fw/model/model_loader.hpp"
+#include "edgegrasp/int8/model/model_loader.hpp"
+#include "edgegrasp/test_support/codec_v2_files.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::edge_fw::app {
 namespace {
@@ -35,8 +35,8 @@ TEST(FrameEncoder, Raw_WritesThePixelsOrRefusesTheWrongSize) {
 }
 
 TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
-  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  const auto model = model::load_model(bytes);
+  const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  const auto model = int8::model::load_model(bytes);
   ASSERT_TRUE(model) << model.error().describe();
   auto made = make_latent_encoder(*model, "latent:test", 29, 37, 1);
   ASSERT_TRUE(made) << made.error().describe();
@@ -44,13 +44,13 @@ TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
   EXPECT_EQ(encoder.scheme(), protocol::Scheme::kLatent);
   EXPECT_EQ(encoder.name(), "latent:test");
 
-  const auto rgb = test::read_file(test::golden_dir() + "tiny_29x37.rgb");
+  const auto rgb = test_support::read_file(test_support::golden_dir() + "tiny_29x37.rgb");
   protocol::Frame frame;
   const auto ok = encoder.encode(rgb, 7, frame);
   ASSERT_TRUE(ok) << ok.error().describe();
   EXPECT_EQ(frame.scheme, protocol::Scheme::kLatent);
   EXPECT_EQ(frame.capture_us, 7u);
-  EXPECT_EQ(frame.data, test::read_file(test::golden_dir() + "tiny_29x37.rans"));
+  EXPECT_EQ(frame.data, test_support::read_file(test_support::golden_dir() + "tiny_29x37.rans"));
 
   const std::vector<std::uint8_t> wrong(rgb.begin(), rgb.end() - 3);
   const auto refused = encoder.encode(wrong, 8, frame);
@@ -63,20 +63,21 @@ TEST(FrameEncoder, Latent_WritesTheGoldenBitstreamOrRefusesTheWrongSize) {
 // <name>.frame.bin (training/codec/pipeline_v2.py), its other fields v1's: y's shape, the
 // encoder's Δ, zero point 0, the captured size.
 TEST(FrameEncoder, LatentV2_WritesTheGoldenFrameDataWithV1sFields) {
-  const auto bundle = codec::parse_codec_bundle(test::golden_bundle_bytes());
+  const auto bundle = int8::codec::parse_codec_bundle(test_support::golden_bundle_bytes());
   ASSERT_TRUE(bundle) << bundle.error().describe();
-  for (const auto& v : test::read_codec_v2_vectors()) {
+  for (const auto& v : test_support::read_codec_v2_vectors()) {
     SCOPED_TRACE(v.name);
     auto made = make_latent_encoder_v2(*bundle, "latent-v2:test", v.height, v.width, 2);
     ASSERT_TRUE(made) << made.error().describe();
     auto& encoder = *made.value();
     EXPECT_EQ(encoder.scheme(), protocol::Scheme::kLatent);
     EXPECT_EQ(encoder.name(), "latent-v2:test");
-    const auto rgb = test::read_file(test::codec_v2_dir() + v.name + ".rgb");
+    const auto rgb = test_support::read_file(test_support::codec_v2_dir() + v.name + ".rgb");
     protocol::Frame frame;
     const auto ok = encoder.encode(rgb, 9, frame);
     ASSERT_TRUE(ok) << ok.error().describe();
-    EXPECT_EQ(frame.data, test::read_file(test::codec_v2_dir() + v.name + ".frame.bin"));
+    EXPECT_EQ(frame.data,
+              test_support::read_file(test_support::codec_v2_dir() + v.name + ".frame.bin"));
     EXPECT_EQ(frame.scheme, protocol::Scheme::kLatent);
     EXPECT_EQ(frame.capture_us, 9u);
     EXPECT_EQ(frame.channels, 64);
@@ -101,7 +102,7 @@ TEST(FrameEncoder, LatentV2_WritesTheGoldenFrameDataWithV1sFields) {
 // HELLO for a bundle names the bundle's id (vectors.json's bundle.model_id), not its encoder's,
 // with the encoder's latent channels and downsampling.
 TEST(FrameEncoder, LatentV2_HelloNamesTheBundle) {
-  const auto bundle = codec::parse_codec_bundle(test::golden_bundle_bytes());
+  const auto bundle = int8::codec::parse_codec_bundle(test_support::golden_bundle_bytes());
   ASSERT_TRUE(bundle) << bundle.error().describe();
   protocol::Hello hello;
   hello.schemes = protocol::scheme_bit(protocol::Scheme::kRaw);
@@ -110,7 +111,7 @@ TEST(FrameEncoder, LatentV2_HelloNamesTheBundle) {
                                protocol::scheme_bit(protocol::Scheme::kLatent));
   EXPECT_EQ(hello.model_id, codec::wire_model_id(*bundle));
   EXPECT_NE(hello.model_id, codec::wire_model_id(bundle->encoder));
-  const std::string hex = test::golden_bundle_id_hex();
+  const std::string hex = test_support::golden_bundle_id_hex();
   std::uint64_t want = 0;  // the id's bytes in file order, read little-endian
   for (std::size_t i = 0; i < 8; ++i) {
     want |= std::stoull(hex.substr(2 * i, 2), nullptr, 16) << (8 * i);
@@ -121,8 +122,8 @@ TEST(FrameEncoder, LatentV2_HelloNamesTheBundle) {
 }
 
 TEST(FrameEncoder, Latent_RefusesAThreadCountItCannotPlan) {
-  const auto bytes = test::read_file(test::golden_dir() + "random_model.egm");
-  const auto model = model::load_model(bytes);
+  const auto bytes = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  const auto model = int8::model::load_model(bytes);
   ASSERT_TRUE(model) << model.error().describe();
   const auto refused = make_latent_encoder(*model, "latent", 29, 37, 0);
   ASSERT_FALSE(refused);

@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "../codec/codec_v2_files.hpp"
-#include "../golden_files.hpp"
 #include "edgegrasp/edge_fw/codec/latent_frame.hpp"
+#include "edgegrasp/test_support/codec_v2_files.hpp"
+#include "edgegrasp/test_support/golden_files.hpp"
 
 namespace edgegrasp::edge_fw::app {
 namespace {
@@ -39,17 +39,17 @@ class LatentModelFiles : public ::testing::Test {
         .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
     return p.string();
   }
-  Bytes egm = test::read_file(test::golden_dir() + "random_model.egm");
-  Bytes egc = test::golden_bundle_bytes();
+  Bytes egm = test_support::read_file(test_support::golden_dir() + "random_model.egm");
+  Bytes egc = test_support::golden_bundle_bytes();
 };
 
 TEST_F(LatentModelFiles, Selection_ByEndingOrMagic) {
-  EXPECT_TRUE(
-      codec::selects_codec_bundle("models/codec_v2/codec_1.egc", egm));  // by name (then refused)
-  EXPECT_TRUE(codec::selects_codec_bundle("codec_1.bin", egc));          // by magic
-  EXPECT_FALSE(codec::selects_codec_bundle("models/codec/encoder_1.egm", egm));
-  EXPECT_FALSE(codec::selects_codec_bundle("x.egc.bak", egm));
-  EXPECT_FALSE(codec::selects_codec_bundle("", {}));
+  EXPECT_TRUE(int8::codec::selects_codec_bundle("models/codec_v2/codec_1.egc",
+                                                egm));                 // by name (then refused)
+  EXPECT_TRUE(int8::codec::selects_codec_bundle("codec_1.bin", egc));  // by magic
+  EXPECT_FALSE(int8::codec::selects_codec_bundle("models/codec/encoder_1.egm", egm));
+  EXPECT_FALSE(int8::codec::selects_codec_bundle("x.egc.bak", egm));
+  EXPECT_FALSE(int8::codec::selects_codec_bundle("", {}));
 }
 
 TEST_F(LatentModelFiles, Load_SelectsV1OrV2AndRefusesAMisnamedFile) {
@@ -93,14 +93,14 @@ TEST_F(LatentModelFiles, EachModel_MakesItsCodecsEncoderAndHello) {
   const auto v1 = LatentModel::load(write("encoder_1.egm", egm));
   const auto v2 = LatentModel::load(write("codec_1.egc", egc));
   ASSERT_TRUE(v1 && v2);
-  const Bytes rgb = test::read_file(test::codec_v2_dir() + "a_64x64.rgb");
+  const Bytes rgb = test_support::read_file(test_support::codec_v2_dir() + "a_64x64.rgb");
   protocol::Frame f1, f2;
   auto e1 = v1->make_encoder("latent1", 64, 64, 1);
   auto e2 = v2->make_encoder("latent-v2-1", 64, 64, 1);
   ASSERT_TRUE(e1 && e2);
   ASSERT_TRUE(e1.value()->encode(rgb, 1, f1));
   ASSERT_TRUE(e2.value()->encode(rgb, 1, f2));
-  EXPECT_EQ(f2.data, test::read_file(test::codec_v2_dir() + "a_64x64.frame.bin"));
+  EXPECT_EQ(f2.data, test_support::read_file(test_support::codec_v2_dir() + "a_64x64.frame.bin"));
   EXPECT_NE(f1.data, f2.data);
   EXPECT_EQ(f1.channels, f2.channels);
   EXPECT_EQ(f1.height, f2.height);

@@ -1,7 +1,7 @@
 // Codec v2 allocates nothing per frame after the first, counted by a replaced global operator new
 // (its own executable): the edge's LATENT v2 FrameEncoder (image → FRAME, the caller's Frame
 // reused), codec::LatentEncoderV2 alone on one and on three threads, and the server's
-// codec::LatentDecoderV2 (data → y).
+// int8::codec::LatentDecoderV2 (data → y).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -10,10 +10,10 @@
 #include <new>
 #include <vector>
 
-#include "../codec/codec_v2_files.hpp"
 #include "edgegrasp/edge_fw/app/frame_encoder.hpp"
 #include "edgegrasp/edge_fw/codec/latent_encoder_v2.hpp"
-#include "edgegrasp/edge_fw/codec/latent_stream_v2.hpp"
+#include "edgegrasp/int8/codec/latent_stream_v2.hpp"
+#include "edgegrasp/test_support/codec_v2_files.hpp"
 
 namespace {
 std::atomic<std::size_t> g_allocations{0};
@@ -62,12 +62,13 @@ using Bytes = std::vector<std::uint8_t>;
 
 class LatentV2Allocations : public ::testing::Test {
  protected:
-  codec::CodecBundle bundle = [] {
-    auto b = codec::parse_codec_bundle(test::golden_bundle_bytes());
+  int8::codec::CodecBundle bundle = [] {
+    auto b = int8::codec::parse_codec_bundle(test_support::golden_bundle_bytes());
     if (!b) throw std::runtime_error("bundle.egc refused: " + b.error().describe());
     return std::move(b).value();
   }();
-  Bytes rgb = test::read_file(test::golden_dir() + "qvga_240x320.rgb");  // the robot's 320×240
+  Bytes rgb = test_support::read_file(test_support::golden_dir() +
+                                      "qvga_240x320.rgb");  // the robot's 320×240
 };
 
 // The counter itself: a vector allocation is seen (else a zero below would prove nothing).
@@ -99,7 +100,7 @@ TEST_F(LatentV2Allocations, FrameEncoderAfterWarmUp_AllocatesNothing) {
 TEST_F(LatentV2Allocations, EncoderAfterWarmUp_AllocatesNothingOnOneOrThreeThreads) {
   for (const std::uint32_t threads : {1u, 3u}) {
     SCOPED_TRACE(std::to_string(threads) + " thread(s)");
-    auto enc = codec::LatentEncoderV2::create(bundle, 240, 320, kernels::best_isa(),
+    auto enc = codec::LatentEncoderV2::create(bundle, 240, 320, int8::kernels::best_isa(),
                                               {.threads = threads, .min_split_work = 0});
     ASSERT_TRUE(enc) << enc.error().describe();
     ASSERT_TRUE(enc->encode(rgb));
@@ -111,7 +112,7 @@ TEST_F(LatentV2Allocations, EncoderAfterWarmUp_AllocatesNothingOnOneOrThreeThrea
   }
 }
 
-// The server's side: codec::LatentDecoderV2 decodes the same data three times, allocating
+// The server's side: int8::codec::LatentDecoderV2 decodes the same data three times, allocating
 // nothing after create().
 TEST_F(LatentV2Allocations, DecoderAfterCreate_AllocatesNothing) {
   auto enc = codec::LatentEncoderV2::create(bundle, 240, 320);
@@ -119,7 +120,7 @@ TEST_F(LatentV2Allocations, DecoderAfterCreate_AllocatesNothing) {
   const auto data = enc->encode(rgb);
   ASSERT_TRUE(data) << data.error().describe();
   const Bytes sent(data->begin(), data->end());
-  auto dec = codec::LatentDecoderV2::create(bundle, 30, 40);
+  auto dec = int8::codec::LatentDecoderV2::create(bundle, 30, 40);
   ASSERT_TRUE(dec) << dec.error().describe();
   const std::size_t before = g_allocations.load();
   bool ok = true;

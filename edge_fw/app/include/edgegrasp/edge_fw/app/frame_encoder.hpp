@@ -11,10 +11,10 @@
 #include <span>
 #include <string>
 
-#include "edgegrasp/edge_fw/codec/codec_bundle.hpp"
-#include "edgegrasp/edge_fw/model/encoder.hpp"
-#include "edgegrasp/edge_fw/model/model_file.hpp"
 #include "edgegrasp/edge_fw/result.hpp"
+#include "edgegrasp/int8/codec/codec_bundle.hpp"
+#include "edgegrasp/int8/model/encoder.hpp"
+#include "edgegrasp/int8/model/model_file.hpp"
 #include "edgegrasp/protocol/messages.hpp"
 
 namespace edgegrasp::edge_fw::app {
@@ -33,15 +33,15 @@ class FrameEncoder {
 };
 
 // The model's step and shapes come from the .egm; `model` must outlive the encoder. Refuses as
-// model::Encoder::create does (a size or thread count it cannot plan).
-Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const model::ModelFile& model,
+// int8::model::Encoder::create does (a size or thread count it cannot plan).
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder(const int8::model::ModelFile& model,
                                                           std::string name, std::int32_t height,
                                                           std::int32_t width,
                                                           std::uint32_t threads);
 // Codec v2: FRAME data is the v2 stream (codec::LatentEncoderV2: header, ẑ, y), the other FRAME
 // fields as v1's (y's shape, the encoder's Δ, zero point 0). `bundle` must outlive the encoder.
 // Refuses as codec::LatentEncoderV2::create does.
-Result<std::unique_ptr<FrameEncoder>> make_latent_encoder_v2(const codec::CodecBundle& bundle,
+Result<std::unique_ptr<FrameEncoder>> make_latent_encoder_v2(const int8::codec::CodecBundle& bundle,
                                                              std::string name, std::int32_t height,
                                                              std::int32_t width,
                                                              std::uint32_t threads);

@@ -1,9 +1,9 @@
 #pragma once
 // Codec v2 LATENT data -> y, for one bundle (models/FORMAT.md §5, "The v2 latent bitstream"): the
 // v2 header, ẑ decoded with h_a's tables, h_s run on ẑ by the integer runtime, then y decoded
-// with the scale tables h_s picks. It is the edge's own decoder (edge_fw's LatentDecoderV2), so
-// the server's y is the edge's, bit for bit, on every target. The runtime's types stay inside
-// latent_decoder_v2.cpp (the one server file that includes them).
+// with the scale tables h_s picks. It is the runtime's decoder (int8's LatentDecoderV2, the edge's
+// arithmetic), so the server's y is the edge's, bit for bit, on every target. The runtime's types
+// stay inside latent_decoder_v2.cpp (the one server file that includes them).
 //
 // A decoder is planned for one latent size and is not thread-safe; the pool makes one per
 // (h, w) on first use and keeps the most recently used idle ones, so each batcher worker checks
