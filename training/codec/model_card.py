@@ -271,29 +271,35 @@ def _equal_bytes_rows(res: dict, label: str) -> list[str]:
     return rows
 
 
-def v2_eval_section(v2: dict, v1: dict, models_rel) -> str:
-    out = ["## Rate–distortion on the unseen photos: v2 and v1 against JPEG, WebP, JPEG 2000, AVIF", ""]
+def v2_eval_section(v2: dict, v1: dict | None, models_rel) -> str:
+    """The unseen-photo RD tables of v2, with v1 beside it when v1 was evaluated there (v1 None:
+    v2 alone, and the card says v1 was not)."""
+    title = "v2 and v1" if v1 else "v2"
+    out = [f"## Rate–distortion on the unseen photos: {title} against JPEG, WebP, JPEG 2000, AVIF", ""]
     any_res = v2[V2_SIZES[0]]
     out += [f"BD-rate: {any_res['bd_interpolation']}. Negative = fewer bytes than the anchor at "
             "equal quality. Our bytes are the whole FRAME LATENT data (v2: header, ẑ and y streams).", ""]
+    if v1 is None:
+        out += ["v1 was not evaluated on these photos for this card (no `--v1-eval`); v1's own "
+                "figures are in `models/codec/MODEL_CARD.md`.", ""]
     for hw in V2_SIZES:
-        a, b = v2[hw], v1[hw]
-        out += [f"### {hw[1]}×{hw[0]} (W×H), {len(a['images'])} photos", "",
-                f"v2: `{a.get('command', 'python3 -m training.codec.evaluate')}` ({a.get('wall_s')} s; "
-                f"plot `{models_rel(a['_folder'])}/rd.png`)  ",
-                f"v1: `{b.get('command', 'python3 -m training.codec.evaluate')}` ({b.get('wall_s')} s; "
-                f"plot `{models_rel(b['_folder'])}/rd.png`)", "",
-                "BD-rate, 0.1–0.5 bpp:", "",
-                "| anchor | " + " | ".join(f"{lab} v2 | {lab} v1" for _, lab in BD_METRICS) + " |",
-                "|---|" + "---|" * (2 * len(BD_METRICS))]
+        a, b = v2[hw], (v1[hw] if v1 else None)
+        runs = [("v2", a)] + ([("v1", b)] if b else [])
+        out += [f"### {hw[1]}×{hw[0]} (W×H), {len(a['images'])} photos", ""]
+        out += [f"{lab}: `{r.get('command', 'python3 -m training.codec.evaluate')}` ({r.get('wall_s')} s; "
+                f"plot `{models_rel(r['_folder'])}/rd.png`)  " for lab, r in runs]
+        out[-1] = out[-1].rstrip()
+        out += ["", "BD-rate, 0.1–0.5 bpp:", "",
+                "| anchor | " + " | ".join(f"{lab} {c}" for _, lab in BD_METRICS for c, _ in runs) + " |",
+                "|---|" + "---|" * (len(runs) * len(BD_METRICS))]
         for c in BASELINES:
             out.append(f"| {c} | " + " | ".join(
-                f"{_pct(a['bd_rate_percent'][f'{m}_vs_{c}'])} | {_pct(b['bd_rate_percent'][f'{m}_vs_{c}'])}"
-                for m, _ in BD_METRICS) + " |")
+                _pct(r["bd_rate_percent"][f"{m}_vs_{c}"]) for m, _ in BD_METRICS for _, r in runs) + " |")
         out += ["", "Equal bytes (means over the photos; baselines searched to our bytes ±5 %):", "",
                 "| point | Δ | bytes | bpp | codec | PSNR dB | MS-SSIM | MS-SSIM (Y') | within ±5 % |",
                 "|---|---|---|---|---|---|---|---|---|"]
-        out += _equal_bytes_rows(a, "v2") + _equal_bytes_rows(b, "v1")
+        for lab, r in runs:
+            out += _equal_bytes_rows(r, lab)
         out.append("")
     return "\n".join(out) + "\n"
 
@@ -372,7 +378,7 @@ def render_v2(models_dir: str, v2_evals: list[str], v1_evals: list[str], grasp_f
     """The v2 card's Markdown; raises CardInputError naming any missing or mismatched input."""
     manifest = check_manifest_v2(models_dir)
     v2 = load_evals(v2_evals, "v2", "--eval (v2)")
-    v1 = load_evals(v1_evals, "v1", "--v1-eval")
+    v1 = load_evals(v1_evals, "v1", "--v1-eval") if v1_evals else None
     for hw in V2_SIZES:
         ids = [p["model_id"] for p in v2[hw]["operating_points"]]
         _need(set(ids) <= {p["model_id"] for p in manifest["operating_points"]},
@@ -400,7 +406,8 @@ def main(argv=None) -> int:
     ap.add_argument("--grasp", action="append", default=[],
                     help="a grasp_accuracy.py output folder copied under --models (repeatable)")
     ap.add_argument("--v1-eval", action="append", default=[],
-                    help="v2 card: v1's evaluate.py folders on the unseen photos, one per size")
+                    help="v2 card: v1's evaluate.py folders on the unseen photos, one per size "
+                    "(optional: without, the card shows v2 alone and says so)")
     args = ap.parse_args(argv)
     manifest = json.load(open(os.path.join(args.models, "manifest.json")))
     if manifest.get("codec") == "v2":

@@ -209,3 +209,12 @@ def test_missing_or_mismatched_inputs_are_refused(inputs):
     edit(inputs["grasp"] + "/results.json", lambda d: d["sets"].pop("rendered_test_clutter"))
     with pytest.raises(CardInputError, match="rendered clutter set"):
         _render(inputs)
+
+
+def test_card_without_v1_shows_v2_alone_and_says_so(inputs):
+    card = _render(inputs, v1_evals=[])
+    s320 = next(s for s in card.split("### ") if s.startswith("320×240"))
+    # One column per metric (v2 only), and no v1 row.
+    assert [ln for ln in s320.splitlines() if ln.startswith("| webp |")] == [
+        "| webp | -2.4 % | -5.0 % | -33.3 % |"]
+    assert "**v1**" not in s320 and "v1 was not evaluated on these photos" in card
