@@ -2,6 +2,7 @@
 # `make models`: retrains (resuming from the committed checkpoints) and re-exports every shipped
 # model, then re-measures them. CPU-bound and long: each trainer runs until its step budget.
 #   CODEC_STEPS     total codec steps to reach (default 20000)
+#   CODEC_V2_STEPS  total codec v2 steps to reach (default 18489, as shipped; more resumes it)
 #   DETECTOR_STEPS  total steps of the detector's generated-scene stage (default 12000; the lr
 #                   drops x0.1 at 80 %)
 #   RENDER_TRAIN    rendered training scenes to have before fine-tuning (default 250; 4 views each;
@@ -19,6 +20,11 @@ echo "== codec: train (resume), export"
 nice -n 19 $PY -m training.codec.train --resume --device "$DEVICE" --steps "${CODEC_STEPS:-20000}"
 $PY -m training.codec.export --ckpt training/checkpoints/codec/latest.pt --out models/codec \
   --golden models/golden/trained
+
+echo "== codec v2: train (resume from its checkpoint; v1's encoder and decoder start it), export"
+nice -n 19 $PY -m training.codec.train_v2 --init training/checkpoints/codec/latest.pt --resume \
+  --threads 1 --batch 4 --crop 128 --renders 400 --scenes 32 --steps "${CODEC_V2_STEPS:-18489}"
+$PY -m training.codec.export_v2 --ckpt training/checkpoints/codec_v2/latest.pt --out models/codec_v2
 
 echo "== detector, stage 1: generated scenes (resume)"
 nice -n 19 $PY -m training.detector.train --resume --device "$DEVICE" --width 0.25 --batch 4 \
@@ -84,6 +90,20 @@ $PY -m training.codec.grasp_accuracy --models models/codec --points 1,2 \
   --sets $R/test_single:200,$R/test_clutter:200,$R/leave_out:200 --out models/detector/through_codec
 $PY -m training.codec.model_card --models models/codec --eval models/codec/eval_240x320 \
   --eval models/codec/eval_150x210 --grasp models/codec/grasp_accuracy
+# codec v2 on the unseen photos (photos.UNSEEN, lomiri-wallpapers), v1 beside it, both sizes
+for hw in 240x320 150x210; do
+  $PY -m training.codec.evaluate --models models/codec_v2 --images unseen --size $hw \
+    --out models/codec_v2/eval_unseen_$hw
+  $PY -m training.codec.evaluate --models models/codec --images unseen --size $hw \
+    --out models/codec/eval_unseen_$hw
+done
+$PY -m training.codec.grasp_accuracy --models models/codec_v2 --sets render:test_clutter:100 \
+  --out models/codec_v2/grasp_accuracy
+$PY -m training.codec.model_card --models models/codec_v2 \
+  --eval models/codec_v2/eval_unseen_240x320 --eval models/codec_v2/eval_unseen_150x210 \
+  --v1-eval models/codec/eval_unseen_240x320 --v1-eval models/codec/eval_unseen_150x210 \
+  --grasp models/codec_v2/grasp_accuracy --log training/checkpoints/codec_v2/train_log.csv
 
 echo "== random-weight golden vectors (fixed seed; must still match)"
 $PY -m training.codec.golden --out models/golden --check
+$PY -m training.codec.golden_v2 --check
