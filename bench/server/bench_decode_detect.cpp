@@ -188,6 +188,9 @@ void run(benchmark::State& state, const std::string& kind, bool decode_too,
       return ei::Tensor(ei::ImageBatch(views).tensor());  // the crop, as the pipeline's
     };
     const ei::Tensor decoded = decode();
+    // Warm-up, as the server's Pipeline::warm_up: LibTorch's profiling executor profiles a graph's
+    // first run and optimizes on the second, so the first benchmark run would otherwise pay it.
+    for (int i = 0; i < 3; ++i) s.detector->detect(decode_too ? decode() : decoded);
     entropy_time = graph_time = {};  // the warm-up's
     decoded_frames = 0;
     std::size_t grasps = 0;
