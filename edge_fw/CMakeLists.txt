@@ -3,7 +3,8 @@
 #   edgegrasp::edge_fw_result   result.hpp: the edge's error convention (the runtime's)
 #   edgegrasp::edge_fw          the latent codec (LATENT stream and frame)
 #   edgegrasp::edge_fw_io       image files (PPM) for the encode tool and the tests
-# No OpenCV, no framework: the standard library (and edgegrasp::entropy) only.
+# No OpenCV, no framework: the standard library, edgegrasp::int8, edgegrasp::entropy and
+# edgegrasp::protocol only.
 
 # The edge's one error convention, the runtime's Result<T> (result.hpp; header only).
 add_library(edgegrasp_edge_fw_result INTERFACE)

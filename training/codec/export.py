@@ -162,7 +162,7 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     tab_imgs = table_images(train, 240 if args.quick else 480)
     # The edge's resolutions; full-size photos: `evaluate.py --size native`.
-    test_sets = {"320x240": resized(test, (240, 320)), "210x150": resized(test, (210, 150))}
+    test_sets = {"320x240": resized(test, (240, 320)), "210x150": resized(test, (150, 210))}
     if args.quick:
         test_sets = {"320x240": resized(test, (240, 320))[:1]}
     points = []

@@ -52,7 +52,12 @@ def load_codec(path: str) -> tuple[H.HyperCodec, dict, str]:
     ck = torch.load(path, map_location="cpu")
     codec = H.HyperCodec()
     codec.load_state_dict(ck["codec"])
-    info = {"step": ck["step"], "train_wall_s": ck["wall_s"], "checkpoint": path}
+    a = ck["args"]
+    a = a if isinstance(a, dict) else vars(a)
+    info = {"step": ck["step"], "train_wall_s": ck["wall_s"], "checkpoint": path,
+            "train_args": {k: a[k] for k in ("batch", "crop", "deltas", "lam", "l1_weight",
+                                              "chroma_weight", "adv_weight", "adv_start", "lr",
+                                              "lr_hyper", "scenes", "renders", "seed") if k in a}}
     return codec.eval(), info, ck["args"]["deltas"]
 
 
@@ -190,7 +195,7 @@ def main(argv=None) -> int:
     else:
         train += [im for _, im in load_split("wider")]
     tab_imgs = table_images(train, 240 if args.quick else 480)
-    test_sets = {"320x240": resized(test, (240, 320)), "210x150": resized(test, (210, 150))}
+    test_sets = {"320x240": resized(test, (240, 320)), "210x150": resized(test, (150, 210))}
     if args.quick:
         test_sets = {"320x240": test_sets["320x240"][:1]}
     agree_imgs = agreement_crops([im for _, im in test], args.agreement_images)

@@ -3,7 +3,7 @@
     /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec \\
         --sets synth_test_single:100,synth_test_clutter:100 --out models/codec/grasp_accuracy
     /usr/bin/python3 -m training.codec.grasp_accuracy --models models/codec_v2 \\
-        --sets render:test_clutter:400 --out models/codec_v2/grasp_accuracy   # the rendered clutter set
+        --sets render:test_clutter:100 --out models/codec_v2/grasp_accuracy   # the rendered clutter set
     /usr/bin/python3 -m training.codec.grasp_accuracy --tiny --out /tmp/ga     # smoke (tests)
 
 For each held-out grasp scene and each shipped operating point, the full codec path as it runs in
@@ -198,7 +198,7 @@ def main(argv=None) -> int:
     ap.add_argument("--detector", default="models/detector")
     ap.add_argument("--sets", default="synth_test_single:100,synth_test_clutter:100",
                     help="NAME:COUNT of training.detector.synthetic's held-out sets, render:NAME:COUNT "
-                    "of training/render's sets (e.g. render:test_clutter:400), or DIR:COUNT")
+                    "of training/render's sets (e.g. render:test_clutter:100), or DIR:COUNT")
     ap.add_argument("--points", default=None, help="operating point indices (default: all)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--threads", type=int, default=2)

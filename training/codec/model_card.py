@@ -253,7 +253,16 @@ def v2_head(manifest: dict) -> str:
         out.append(f"| {p['index']} | {p['delta']} | `{p['model_id']}` | `{p['bundle']}` | "
                    f"{p['_bundle_bytes']} | `{p['bundle_sha256'][:16]}…` | `{p['decoder_torchscript']}` |")
     out += ["", "Edge compute (from the manifest):", "", "| field | MAC |", "|---|---|"]
-    out += [f"| `{k}` | {v:,} |" if isinstance(v, int) else f"| `{k}` | {v} |" for k, v in macs]
+    flat = []
+    for k, v in macs:  # a nested count (e.g. per network) gets one row per leaf
+        stack = [(k, v)]
+        while stack:
+            name, val = stack.pop(0)
+            if isinstance(val, dict):
+                stack = [(f"{name}.{kk}", vv) for kk, vv in val.items()] + stack
+            else:
+                flat.append((name, val))
+    out += [f"| `{k}` | {v:,} |" if isinstance(v, int) else f"| `{k}` | {v} |" for k, v in flat]
     return "\n".join(out) + "\n"
 
 

@@ -11,7 +11,7 @@
 #elif defined(__x86_64__)
 #define EDGEGRASP_KERNELS_X86 1  // AVX2 and AVX-512 VNNI TUs, each with its own flags
 #else
-#error "edge_fw kernels: no optimized family for this target (add one or a portable fallback)"
+#error "int8 kernels: no optimized family for this target (add one or a portable fallback)"
 #endif
 
 #include <cstdint>

@@ -33,7 +33,7 @@ constexpr std::int32_t requantize(std::int32_t x, std::int32_t multiplier,
 // The SIMD paths compute srdhm as (a·b + 2^30) >> 31 in 64 bits. That equals srdhm() for every
 // a when b is a valid multiplier (b ≠ INT32_MIN): for a·b < 0 the truncating division of
 // (a·b + 1 − 2^30) equals the floor of (a·b + 1 − 2^30 + 2^31 − 1) / 2^31 = (a·b + 2^30) / 2^31.
-// Checked exhaustively over edge values and randomly in tests/edge_fw/kernels/requantize_test.cpp.
+// Checked exhaustively over edge values and randomly in tests/int8/kernels/requantize_test.cpp.
 constexpr std::int32_t srdhm_floor_form(std::int32_t a, std::int32_t b) noexcept {
   const std::int64_t ab = static_cast<std::int64_t>(a) * static_cast<std::int64_t>(b);
   return static_cast<std::int32_t>((ab + (std::int64_t{1} << 30)) >> 31);

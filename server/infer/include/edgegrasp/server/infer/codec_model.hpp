@@ -25,7 +25,7 @@ constexpr const char* to_string(CodecVersion v) {
 }
 
 // A v2 bundle's integer hyper path, opaque here: defined where the integer runtime is used
-// (latent_decoder_v2.cpp), so that no other server file sees the edge runtime's types.
+// (latent_decoder_v2.cpp), so that no other server file sees the int8 runtime's types.
 struct HyperModel;
 
 struct CodecModel {
