@@ -681,7 +681,9 @@ def test_live_capture_matches_what_was_sent(home, live):
         seqs = [p.seq for p in direction]
         assert seqs == sorted(set(seqs)), seqs  # strictly increasing (SPEC.md §7.3)
 
-    m = re.search(r"codec (0x[0-9a-f]+): (\d+) latent channels, f = (\d+)", live["server_log"])
+    # "codec 0x… (v1 model file): 64 latent channels, f = 8, …" (the kind in brackets since codec v2)
+    m = re.search(r"codec (0x[0-9a-f]+)(?: \([^)]*\))?: (\d+) latent channels, f = (\d+)",
+                  live["server_log"])
     assert m, live["server_log"]
     model_id, channels, downsample = int(m.group(1), 16), int(m.group(2)), int(m.group(3))
     log = live["log"]
