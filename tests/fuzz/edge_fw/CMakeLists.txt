@@ -1,11 +1,11 @@
-# The entropy decoder lives in entropy/, but tests/fuzz/ adds only the protocol, edge_fw and hal
-# folders; its fuzzer sits here beside the model loader's.
+# The entropy decoder lives in entropy/ and the model loader in int8/, but tests/fuzz/ adds only the
+# protocol, edge_fw and hal folders: their fuzzers sit here, beside the edge that reads both.
 edgegrasp_add_fuzzer(fuzz_rans_decoder SOURCES fuzz_rans_decoder.cpp LIBS edgegrasp::entropy)
 
 # The model loader on arbitrary bytes: must refuse (naming the field) or accept without reading
 # out of bounds; an accepted model must plan and run a small frame.
 edgegrasp_add_fuzzer(fuzz_model_loader SOURCES fuzz_model_loader.cpp
-                     LIBS edgegrasp::edge_fw edgegrasp::protocol)
+                     LIBS edgegrasp::int8 edgegrasp::protocol)
 find_package(OpenSSL QUIET COMPONENTS Crypto)
 if(OpenSSL_FOUND)
   target_link_libraries(fuzz_model_loader PRIVATE OpenSSL::Crypto)

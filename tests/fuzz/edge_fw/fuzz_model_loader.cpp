@@ -24,7 +24,7 @@
 
 namespace {
 
-using namespace edgegrasp::edge_fw;
+using namespace edgegrasp::int8;
 
 void check_and_run(const std::vector<std::uint8_t>& bytes) {
   const edgegrasp::int8::Result<edgegrasp::int8::model::ModelFile> r =
